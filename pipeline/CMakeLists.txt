@@ -1,0 +1,8 @@
+# One small main per stage; no physics or statistics here.
+# drilos_add_executable(NAME drilos-pack SOURCES pack_main.cpp LIBS drilos::core)
+function(drilos_add_executable)
+  cmake_parse_arguments(E "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${E_NAME} ${E_SOURCES})
+  target_link_libraries(${E_NAME} PRIVATE ${E_LIBS} CLI11::CLI11 drilos_warnings)
+  target_compile_definitions(${E_NAME} PRIVATE DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()

@@ -1,0 +1,9 @@
+# Benchmarks: built with the project, run on demand (never as tests).
+#   build/release/tests/bench/<name>
+function(drilos_add_bench)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${B_NAME} ${B_SOURCES})
+  target_link_libraries(${B_NAME} PRIVATE ${B_LIBS} drilos_warnings)
+  target_compile_definitions(${B_NAME} PRIVATE
+    DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRILOS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endfunction()

@@ -1,0 +1,1 @@
+# End-to-end checks: executables run on presets and shipped data
