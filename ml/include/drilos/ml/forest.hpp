@@ -1,0 +1,122 @@
+#pragma once
+// Random-forest regressor (Breiman 2001): CART trees with the squared-error criterion and
+// the exact best split over sorted feature values, bootstrap samples, one seed per tree
+// derived from the forest seed (so the forest does not depend on the thread count).
+//
+// Two multi-output modes:
+//   MultiOutput::joint       one forest whose leaves hold all q outputs; the split
+//                            criterion sums the squared error of the outputs after
+//                            standardising each one (zero mean, unit variance) so no
+//                            output dominates; leaves store the mean in raw units.
+//   MultiOutput::per_output  one forest per output (scikit-learn's MultiOutputRegressor),
+//                            each with its own seeds, importances per output.
+//
+//   drilos::ml::ForestSettings s{.n_trees = 200, .max_depth = 50, .seed = 2};
+//   auto forest = drilos::ml::Forest::fit(X, Y, s, {"x1", "x2"}, {"y_a", "y_b", "y_c"});
+//   double y[3]; forest.predict(x, y);          // one point, no allocation
+//   Eigen::MatrixXd Yp = forest.predict(Xtest); // n x q
+//   forest.save("forest.h5"); auto again = drilos::ml::Forest::load("forest.h5");
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace drilos::ml {
+
+enum class MultiOutput { joint, per_output };
+
+// Training options; defaults are the paper's (§2.6: 200 trees, depth 50, seed 2) with
+// scikit-learn's defaults for the rest.
+struct ForestSettings {
+  int n_trees = 200;                            // trees per forest
+  int max_depth = 50;                           // root has depth 0; >= 1
+  int min_samples_split = 2;                    // distinct samples needed to split a node
+  int min_samples_leaf = 1;                     // distinct samples required in each child
+  int max_features = 0;                         // features tried per split; 0 = all
+  bool bootstrap = true;                        // n draws with replacement per tree
+  std::uint64_t seed = 2;                       // forest seed; tree t uses derive_seed(seed, t)
+  MultiOutput mode = MultiOutput::per_output;   // see above
+  int n_threads = 0;                            // OpenMP threads for fit/batch predict; 0 = default
+  bool oob_score = true;                        // compute out-of-bag R² (needs bootstrap)
+};
+
+const char* to_string(MultiOutput mode);
+MultiOutput multi_output_from_string(const std::string& name);  // "joint" | "per_output"
+
+// One node of a tree, 16 bytes, trees stored contiguously (children after parents).
+// Internal node: go to `child` when x[feature] <= value, else to `child + 1`.
+// Leaf: feature = -1; single-output forests keep the leaf value in `value`, multi-output
+// forests keep the offset of the leaf's q values (in leaf_values) in `child`.
+struct Node {
+  double value;
+  std::int32_t feature;
+  std::int32_t child;
+};
+
+class Forest {
+ public:
+  Forest() = default;
+
+  // Trains on X (n x p) and Y (n x q). Names default to x1.., y1.. when empty.
+  // Throws drilos::Error on bad settings, empty or non-finite data, size mismatches.
+  static Forest fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+                    const ForestSettings& settings = {},
+                    std::vector<std::string> input_names = {},
+                    std::vector<std::string> output_names = {});
+
+  // One point: x[n_inputs()] -> y[n_outputs()]; no allocation, thread-safe.
+  void predict(const double* x, double* y) const;
+  // One point with the spread across trees: mean and standard deviation (population,
+  // over the trees predicting each output) of the per-tree predictions.
+  void predict_spread(const double* x, double* mean, double* sd) const;
+  // Batch: X (m x p) -> m x q (parallel over rows).
+  Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
+  // Batch spread across trees: m x q standard deviations.
+  Eigen::MatrixXd predict_sd(const Eigen::MatrixXd& X) const;
+
+  int n_inputs() const { return n_inputs_; }
+  int n_outputs() const { return n_outputs_; }
+  const std::vector<std::string>& input_names() const { return input_names_; }
+  const std::vector<std::string>& output_names() const { return output_names_; }
+  const ForestSettings& settings() const { return settings_; }
+  int n_training_samples() const { return n_train_; }
+  std::size_t n_nodes() const { return nodes_.size(); }
+
+  // Mean decrease in impurity, p x q, each column normalised to sum 1 (scikit-learn's
+  // feature_importances_: per-tree normalised, averaged over trees, renormalised). In joint
+  // mode column o is the decrease of output o's (standardised) squared error alone.
+  const Eigen::MatrixXd& mdi_importance() const { return mdi_; }
+  // Out-of-bag R² per output (q); NaN when not computed (no bootstrap or oob_score off).
+  const Eigen::VectorXd& oob_r2() const { return oob_r2_; }
+
+  // HDF5 file (layout in README.ml.md); save writes through a temporary + rename.
+  void save(const std::filesystem::path& path) const;
+  static Forest load(const std::filesystem::path& path);
+
+  // Flat storage, exposed for tests and tools.
+  // Group g (one per forest: 1 in joint mode, q in per-output mode) holds trees
+  // group_tree_begin_[g] .. group_tree_begin_[g+1]-1; tree t has nodes
+  // tree_begin_[t] .. tree_begin_[t+1]-1 (root first), child indices are tree-local.
+  const std::vector<Node>& nodes() const { return nodes_; }
+  const std::vector<std::int64_t>& tree_begin() const { return tree_begin_; }
+  const std::vector<double>& leaf_values() const { return leaf_values_; }
+
+ private:
+  friend struct ForestBuilder;
+  int n_inputs_ = 0;
+  int n_outputs_ = 0;
+  int n_train_ = 0;
+  int values_per_leaf_ = 1;                 // q in joint mode, 1 in per-output mode
+  ForestSettings settings_;
+  std::vector<std::string> input_names_;
+  std::vector<std::string> output_names_;
+  std::vector<Node> nodes_;                 // all trees, contiguous
+  std::vector<std::int64_t> tree_begin_;    // n_trees_total + 1 offsets into nodes_
+  std::vector<double> leaf_values_;         // joint mode: q values per leaf [output units]
+  std::vector<int> group_tree_begin_;       // n_groups + 1 offsets into trees
+  Eigen::MatrixXd mdi_;                     // p x q
+  Eigen::VectorXd oob_r2_;                  // q
+};
+
+}  // namespace drilos::ml
