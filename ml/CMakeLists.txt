@@ -1,7 +1,11 @@
 # drilos::ml — random forest regressor (multi-output and per-output), importances,
 # metrics, model I/O. Knows Eigen and the standard library; HDF5 only through drilos::base.
 add_library(drilos_ml STATIC
-  src/ml.cpp)
+  src/tree_builder.cpp
+  src/forest.cpp
+  src/forest_io.cpp
+  src/dataset.cpp
+  src/metrics.cpp)
 add_library(drilos::ml ALIAS drilos_ml)
 target_include_directories(drilos_ml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(drilos_ml PUBLIC drilos::base Eigen3::Eigen OpenMP::OpenMP_CXX

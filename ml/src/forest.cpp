@@ -1,0 +1,328 @@
+// Forest training (parallel over trees, one derived seed per tree) and prediction
+// (iterative descent over flat node arrays, no allocation per point).
+#include "drilos/ml/forest.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/random.hpp"
+#include "tree_builder.hpp"
+
+namespace drilos::ml {
+
+const char* to_string(MultiOutput mode) {
+  return mode == MultiOutput::joint ? "joint" : "per_output";
+}
+
+MultiOutput multi_output_from_string(const std::string& name) {
+  if (name == "joint") return MultiOutput::joint;
+  if (name == "per_output") return MultiOutput::per_output;
+  fail("", "multi-output mode", "'" + name + "'", "'joint' or 'per_output'");
+}
+
+namespace {
+
+int threads_for(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+
+void check_settings(const ForestSettings& s, int p) {
+  const auto bad = [](const std::string& key, long long v, const std::string& expected) {
+    fail("forest settings", key, std::to_string(v), expected);
+  };
+  if (s.n_trees < 1) bad("n_trees", s.n_trees, ">= 1");
+  if (s.max_depth < 1) bad("max_depth", s.max_depth, ">= 1 (the root alone has depth 0)");
+  if (s.min_samples_split < 2) bad("min_samples_split", s.min_samples_split, ">= 2");
+  if (s.min_samples_leaf < 1) bad("min_samples_leaf", s.min_samples_leaf, ">= 1");
+  if (s.max_features < 0 || s.max_features > p)
+    bad("max_features", s.max_features, "0 (all) .. " + std::to_string(p) + " (number of inputs)");
+  if (s.n_threads < 0) bad("n_threads", s.n_threads, ">= 0 (0 = OpenMP default)");
+}
+
+std::vector<std::string> check_names(std::vector<std::string> names, int count, const char* what,
+                                     const char* prefix) {
+  if (names.empty())
+    for (int i = 0; i < count; ++i) names.push_back(prefix + std::to_string(i + 1));
+  if (static_cast<int>(names.size()) != count)
+    fail("forest", what, std::to_string(names.size()) + " names",
+         std::to_string(count) + " (one per column)");
+  std::set<std::string> seen;
+  for (const auto& nm : names)
+    if (nm.empty() || !seen.insert(nm).second)
+      fail("forest", what, "'" + nm + "' (empty or repeated)", "unique non-empty names");
+  return names;
+}
+
+void check_finite(const Eigen::MatrixXd& M, const char* what) {
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      if (!std::isfinite(M(i, j)))
+        fail("forest training data", std::string(what) + " row " + std::to_string(i) + " column " +
+                                         std::to_string(j),
+             std::to_string(M(i, j)), "a finite number");
+}
+
+// Descends one tree to its leaf (iterative; children of node i at child, child + 1).
+inline const Node* descend(const Node* tree, const double* x) {
+  const Node* nd = tree;
+  while (nd->feature >= 0) nd = tree + nd->child + (x[nd->feature] > nd->value ? 1 : 0);
+  return nd;
+}
+
+}  // namespace
+
+// Friend of Forest: assembles grown trees into the flat arrays.
+struct ForestBuilder {
+  static Forest fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const ForestSettings& s,
+                    std::vector<std::string> in_names, std::vector<std::string> out_names);
+};
+
+Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+                          const ForestSettings& s, std::vector<std::string> in_names,
+                          std::vector<std::string> out_names) {
+  // Validate shapes, values and settings
+  const int n = static_cast<int>(X.rows());
+  const int p = static_cast<int>(X.cols());
+  const int q = static_cast<int>(Y.cols());
+  if (n == 0) fail("forest training data", "", "0 samples (empty training set)", ">= 1 sample");
+  if (Y.rows() != X.rows())
+    fail("forest training data", "outputs", std::to_string(Y.rows()) + " rows",
+         std::to_string(n) + " (as many as the inputs)");
+  if (p == 0) fail("forest training data", "inputs", "0 columns", ">= 1");
+  if (q == 0) fail("forest training data", "outputs", "0 columns", ">= 1");
+  check_settings(s, p);
+  check_finite(X, "inputs");
+  check_finite(Y, "outputs");
+
+  Forest forest;
+  forest.n_inputs_ = p;
+  forest.n_outputs_ = q;
+  forest.n_train_ = n;
+  forest.settings_ = s;
+  forest.input_names_ = check_names(std::move(in_names), p, "input names", "x");
+  forest.output_names_ = check_names(std::move(out_names), q, "output names", "y");
+
+  // Standardised criterion targets T = (Y − mean) / sd (population sd; 1 when constant)
+  Eigen::VectorXd mu = Y.colwise().mean();
+  Eigen::VectorXd sd(q);
+  for (int o = 0; o < q; ++o) {
+    const double var = (Y.col(o).array() - mu(o)).square().mean();
+    sd(o) = var > 0.0 ? std::sqrt(var) : 1.0;
+  }
+  const bool joint = s.mode == MultiOutput::joint;
+  const int n_groups = joint ? 1 : q;
+  const int k = joint ? q : 1;
+  forest.values_per_leaf_ = k;
+  // Row-major copies per group: group g holds outputs [g*k .. g*k + k) (joint: all)
+  std::vector<std::vector<double>> T(n_groups), Yr(n_groups);
+  for (int g = 0; g < n_groups; ++g) {
+    T[g].resize(static_cast<std::size_t>(n) * k);
+    Yr[g].resize(static_cast<std::size_t>(n) * k);
+    for (int i = 0; i < n; ++i)
+      for (int o = 0; o < k; ++o) {
+        const int c = joint ? o : g;
+        Yr[g][static_cast<std::size_t>(i) * k + o] = Y(i, c);
+        T[g][static_cast<std::size_t>(i) * k + o] = (Y(i, c) - mu(c)) / sd(c);
+      }
+  }
+  const std::vector<int> sorted = detail::presort(X);
+
+  // Grow every tree; tree t of every group uses derive_seed(seed, t), as scikit-learn's
+  // MultiOutputRegressor does with an integer random_state (same bootstrap per output)
+  const int n_tasks = n_groups * s.n_trees;
+  std::vector<detail::GrownTree> grown(static_cast<std::size_t>(n_tasks));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_for(s.n_threads))
+  for (int task = 0; task < n_tasks; ++task) {
+    const int g = task / s.n_trees;
+    const int t = task % s.n_trees;
+    detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
+    grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)));
+  }
+
+  // Concatenate into flat arrays (task order, independent of the thread count)
+  std::size_t n_nodes = 0, n_leaf_values = 0;
+  for (const auto& gt : grown) {
+    n_nodes += gt.nodes.size();
+    n_leaf_values += gt.leaf_values.size();
+  }
+  if (n_leaf_values > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+      n_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    fail("forest", "size", std::to_string(n_nodes) + " nodes", "< 2^31 nodes and leaf values");
+  forest.nodes_.reserve(n_nodes);
+  forest.leaf_values_.reserve(n_leaf_values);
+  forest.tree_begin_.push_back(0);
+  for (const auto& gt : grown) {
+    const auto leaf_base = static_cast<std::int32_t>(forest.leaf_values_.size());
+    for (Node nd : gt.nodes) {
+      if (nd.feature < 0 && k > 1) nd.child += leaf_base;
+      forest.nodes_.push_back(nd);
+    }
+    forest.leaf_values_.insert(forest.leaf_values_.end(), gt.leaf_values.begin(), gt.leaf_values.end());
+    forest.tree_begin_.push_back(static_cast<std::int64_t>(forest.nodes_.size()));
+  }
+  for (int g = 0; g <= n_groups; ++g) forest.group_tree_begin_.push_back(g * s.n_trees);
+
+  // MDI: per tree, each output's decreases normalised to sum 1; mean over trees; renormalised
+  forest.mdi_ = Eigen::MatrixXd::Zero(p, q);
+  for (int task = 0; task < n_tasks; ++task) {
+    const int g = task / s.n_trees;
+    const Eigen::MatrixXd& dec = grown[task].impurity_decrease;
+    for (int o = 0; o < k; ++o) {
+      const double total = dec.col(o).sum();
+      if (total > 0.0) forest.mdi_.col(joint ? o : g) += dec.col(o) / total;
+    }
+  }
+  for (int o = 0; o < q; ++o) {
+    const double total = forest.mdi_.col(o).sum();
+    if (total > 0.0) forest.mdi_.col(o) /= total;
+  }
+
+  // Out-of-bag R²: each sample predicted by the trees that did not draw it
+  forest.oob_r2_ = Eigen::VectorXd::Constant(q, std::numeric_limits<double>::quiet_NaN());
+  if (s.bootstrap && s.oob_score) {
+    Eigen::MatrixXd oob_sum = Eigen::MatrixXd::Zero(n, q);
+    Eigen::MatrixXi oob_count = Eigen::MatrixXi::Zero(n, q);
+#pragma omp parallel num_threads(threads_for(s.n_threads))
+    {
+      std::vector<double> x(static_cast<std::size_t>(p));
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        for (int f = 0; f < p; ++f) x[f] = X(i, f);
+        for (int task = 0; task < n_tasks; ++task) {
+          if (grown[task].in_bag[i]) continue;
+          const int g = task / s.n_trees;
+          const Node* root = forest.nodes_.data() + forest.tree_begin_[task];
+          const Node* leaf = descend(root, x.data());
+          if (k == 1) {
+            oob_sum(i, g) += leaf->value;
+            ++oob_count(i, g);
+          } else {
+            for (int o = 0; o < q; ++o) {
+              oob_sum(i, o) += forest.leaf_values_[leaf->child + o];
+              ++oob_count(i, o);
+            }
+          }
+        }
+      }
+    }
+    for (int o = 0; o < q; ++o) {
+      double ss_res = 0.0, sum = 0.0, sum2 = 0.0;
+      int used = 0;
+      for (int i = 0; i < n; ++i) {
+        if (oob_count(i, o) == 0) continue;
+        const double pred = oob_sum(i, o) / oob_count(i, o);
+        ss_res += (Y(i, o) - pred) * (Y(i, o) - pred);
+        sum += Y(i, o);
+        ++used;
+      }
+      if (used < 2) continue;
+      const double mean = sum / used;
+      for (int i = 0; i < n; ++i)
+        if (oob_count(i, o) > 0) sum2 += (Y(i, o) - mean) * (Y(i, o) - mean);
+      forest.oob_r2_(o) = sum2 > 0.0 ? 1.0 - ss_res / sum2 : (ss_res == 0.0 ? 1.0 : 0.0);
+    }
+  }
+  return forest;
+}
+
+Forest Forest::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const ForestSettings& settings,
+                   std::vector<std::string> input_names, std::vector<std::string> output_names) {
+  return ForestBuilder::fit(X, Y, settings, std::move(input_names), std::move(output_names));
+}
+
+void Forest::predict(const double* x, double* y) const {
+  const Node* nodes = nodes_.data();
+  const std::int64_t* begin = tree_begin_.data();
+  if (values_per_leaf_ == 1) {
+    // One forest per output: leaf values inline
+    const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
+    for (int g = 0; g < n_groups; ++g) {
+      const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
+      double sum = 0.0;
+      for (int t = t0; t < t1; ++t) sum += descend(nodes + begin[t], x)->value;
+      y[g] = sum / (t1 - t0);
+    }
+    return;
+  }
+  // One joint forest: q values per leaf
+  const int q = n_outputs_;
+  const int n_trees = static_cast<int>(tree_begin_.size()) - 1;
+  for (int o = 0; o < q; ++o) y[o] = 0.0;
+  for (int t = 0; t < n_trees; ++t) {
+    const double* v = leaf_values_.data() + descend(nodes + begin[t], x)->child;
+    for (int o = 0; o < q; ++o) y[o] += v[o];
+  }
+  for (int o = 0; o < q; ++o) y[o] /= n_trees;
+}
+
+void Forest::predict_spread(const double* x, double* mean, double* sd) const {
+  // Sum (as predict, so `mean` is bit-identical to it) and Welford's M2 for the spread
+  const Node* nodes = nodes_.data();
+  const int q = n_outputs_;
+  const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
+  for (int o = 0; o < q; ++o) mean[o] = sd[o] = 0.0;
+  for (int g = 0; g < n_groups; ++g) {
+    const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
+    const int o0 = values_per_leaf_ == 1 ? g : 0;
+    const int o1 = values_per_leaf_ == 1 ? g + 1 : q;
+    for (int t = t0; t < t1; ++t) {
+      const Node* leaf = descend(nodes + tree_begin_[t], x);
+      const int count = t - t0 + 1;
+      for (int o = o0; o < o1; ++o) {
+        const double v = values_per_leaf_ == 1 ? leaf->value : leaf_values_[leaf->child + o];
+        // Welford: running mean from the sum so far (before adding v)
+        const double prev_mean = count > 1 ? mean[o] / (count - 1) : 0.0;
+        mean[o] += v;
+        const double new_mean = mean[o] / count;
+        sd[o] += (v - prev_mean) * (v - new_mean);
+      }
+    }
+    for (int o = o0; o < o1; ++o) {
+      mean[o] /= (t1 - t0);
+      sd[o] = std::sqrt(std::max(0.0, sd[o] / (t1 - t0)));
+    }
+  }
+}
+
+Eigen::MatrixXd Forest::predict(const Eigen::MatrixXd& X) const {
+  if (X.cols() != n_inputs_)
+    fail("forest prediction", "inputs", std::to_string(X.cols()) + " columns",
+         std::to_string(n_inputs_) + " (as trained)");
+  const int m = static_cast<int>(X.rows());
+  Eigen::MatrixXd Yp(m, n_outputs_);
+#pragma omp parallel num_threads(threads_for(settings_.n_threads)) if (m > 64)
+  {
+    std::vector<double> x(static_cast<std::size_t>(n_inputs_)), y(static_cast<std::size_t>(n_outputs_));
+#pragma omp for schedule(static)
+    for (int i = 0; i < m; ++i) {
+      for (int f = 0; f < n_inputs_; ++f) x[f] = X(i, f);
+      predict(x.data(), y.data());
+      for (int o = 0; o < n_outputs_; ++o) Yp(i, o) = y[o];
+    }
+  }
+  return Yp;
+}
+
+Eigen::MatrixXd Forest::predict_sd(const Eigen::MatrixXd& X) const {
+  if (X.cols() != n_inputs_)
+    fail("forest prediction", "inputs", std::to_string(X.cols()) + " columns",
+         std::to_string(n_inputs_) + " (as trained)");
+  const int m = static_cast<int>(X.rows());
+  Eigen::MatrixXd S(m, n_outputs_);
+#pragma omp parallel num_threads(threads_for(settings_.n_threads)) if (m > 64)
+  {
+    std::vector<double> x(static_cast<std::size_t>(n_inputs_)), mean(static_cast<std::size_t>(n_outputs_)),
+        sd(static_cast<std::size_t>(n_outputs_));
+#pragma omp for schedule(static)
+    for (int i = 0; i < m; ++i) {
+      for (int f = 0; f < n_inputs_; ++f) x[f] = X(i, f);
+      predict_spread(x.data(), mean.data(), sd.data());
+      for (int o = 0; o < n_outputs_; ++o) S(i, o) = sd[o];
+    }
+  }
+  return S;
+}
+
+}  // namespace drilos::ml
