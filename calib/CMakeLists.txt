@@ -1,7 +1,12 @@
 # drilos::calib — strain-pressure curve analysis, experiment processing, NLopt inversion.
 # Knows drilos::ml and NLopt (NLopt inside the inversion source only).
 add_library(drilos_calib STATIC
-  src/calib.cpp)
+  src/csv_table.cpp
+  src/empirical.cpp
+  src/experiment.cpp
+  src/inversion.cpp
+  src/synthesis.cpp
+  src/two_segment.cpp)
 add_library(drilos::calib ALIAS drilos_calib)
 target_include_directories(drilos_calib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(drilos_calib PUBLIC drilos::ml drilos::base
