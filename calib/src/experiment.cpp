@@ -211,6 +211,37 @@ SampleResult process_sample(const ManifestEntry& entry, const LaserSeries& laser
   TwoSegmentSettings fs = settings.fit;
   fs.source = laser.source + ": " + where;
   out.fit = fit_two_segment(out.pressure_head, out.strain, fs);
+  // The moving average correlates neighbouring residuals: w smoothed points carry about one
+  // point's information, so the OLS standard errors are scaled by sqrt(w) (effective n / w)
+  const double inflate = std::sqrt(static_cast<double>(settings.moving_average_window));
+  out.fit.se_a *= inflate;
+  out.fit.se_b *= inflate;
+  out.fit.se_c *= inflate;
+  out.fit.cov_bc *= inflate * inflate;
+  out.fit.se_x_star *= inflate;
+  // The reference height's own noise shifts every strain by one δ (var = s²_ref / (n_ref h0²)):
+  // c moves by δ, a by δ Σx/Σx² over the first segment, x* = c / (a - b) accordingly
+  if (n_ref > 1) {
+    double ss = 0;
+    for (int i = 0; i < n_ref; ++i) ss += (al.height[static_cast<std::size_t>(i)] - out.reference_height_mm) *
+                                          (al.height[static_cast<std::size_t>(i)] - out.reference_height_mm);
+    const double var_delta = ss / (n_ref - 1) / n_ref / (entry.initial_height_mm * entry.initial_height_mm);
+    double sx = 0, sxx = 0;
+    for (double x : out.pressure_head)
+      if (x <= out.fit.x_left) {
+        sx += x;
+        sxx += x * x;
+      }
+    const double da = sxx > 0 ? sx / sxx : 0.0;  // ∂a/∂δ
+    auto& f = out.fit;
+    const double g = f.a - f.b;
+    f.se_a = std::sqrt(f.se_a * f.se_a + da * da * var_delta);
+    f.se_c = std::sqrt(f.se_c * f.se_c + var_delta);
+    if (g != 0.0) {
+      const double dx = 1.0 / g - f.c / (g * g) * da;  // ∂x*/∂δ
+      f.se_x_star = std::sqrt(f.se_x_star * f.se_x_star + dx * dx * var_delta);
+    }
+  }
   return out;
 }
 

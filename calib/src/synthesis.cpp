@@ -64,9 +64,10 @@ int decimals_for(double resolution) {
 
 double quantise(double v, double resolution) { return std::round(v / resolution) * resolution; }
 
-// Suction of the sand box at laser time t [s]: held at 0, then a linear ramp.
+// Suction of the sand box at laser time t [s]: held at 0, then a linear ramp (the laser
+// record stops at max_suction_Pa; the ramp goes on for the last tensiometer reading).
 double suction_at(double t, const SynthesisSettings& s) {
-  return std::clamp(s.ramp_rate_Pa_per_s * (t - s.hold_s), 0.0, s.max_suction_Pa);
+  return std::max(s.ramp_rate_Pa_per_s * (t - s.hold_s), 0.0);
 }
 
 }  // namespace

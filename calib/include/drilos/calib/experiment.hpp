@@ -68,7 +68,7 @@ std::vector<double> moving_average(std::span<const double> v, int window);
 struct ProcessingSettings {
   double clock_offset_s = 0.0;       // [s] default tensiometer-to-laser clock offset
   int moving_average_window = 11;    // [scans] odd; 11 scans = 1.1 s at 10 Hz
-  double reference_window_s = 1.0;   // [s] h_ref = mean height over the first scans
+  double reference_window_s = 2.0;   // [s] h_ref = mean height over the first scans (at rest)
   TwoSegmentSettings fit{};          // breakpoint search settings
 };
 

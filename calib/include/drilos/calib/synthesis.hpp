@@ -26,7 +26,7 @@ struct SynthesisSettings {
   int n_samples = 40;                  // per treatment
   double corr_a_c = 1.0;               // correlation of a and c on the normal scale [-]
   // Sand box and sensors
-  double hold_s = 5.0;                 // [s] suction held at 0 before the ramp
+  double hold_s = 8.0;                 // [s] suction held at 0 before the ramp
   double ramp_rate_Pa_per_s = 50.0;    // [Pa/s] suction increase
   double max_suction_Pa = 9000.0;      // [Pa] end of the ramp (record ends there)
   double laser_rate_Hz = 10.0;         // [Hz]
