@@ -368,24 +368,35 @@ InversionResult invert(const InversionProblem& problem, const std::array<double,
                                    settings.stopval));
   }
 
-  // Local stages: from the best point so far, then from seeded random starts
-  Rng rng(derive_seed(settings.seed, 0x10ca1));
-  for (int r = 0; r <= settings.n_restarts && ctx.best > settings.stopval; ++r) {
-    std::vector<double> start(d);
-    std::string name = std::string("local ") + to_string(settings.local);
-    if (r == 0) {
-      start = ctx.best_u;
-      name += " from the global best";
-    } else {
-      for (auto& s : start) s = rng.uniform();
-      name += " from random start " + std::to_string(r);
-    }
+  // One local stage from `start` with initial simplex size `step`
+  auto local_stage = [&](std::vector<double> start, const std::string& name, double step) {
     Opt l(to_nlopt(settings.local), d);
     nlopt_set_maxeval(l.o, settings.local_max_evals);
     nlopt_set_xtol_rel(l.o, settings.xtol_rel);
     nlopt_set_ftol_abs(l.o, settings.ftol_abs);
-    nlopt_set_initial_step1(l.o, settings.local_initial_step);
+    nlopt_set_initial_step1(l.o, step);
     res.stages.push_back(run_stage(ctx, l.o, name, start, settings.stopval));
+  };
+  // Local stages: from the global best, then from seeded random starts
+  Rng rng(derive_seed(settings.seed, 0x10ca1));
+  const std::string local_name = std::string("local ") + to_string(settings.local);
+  for (int r = 0; r <= settings.n_restarts && ctx.best > settings.stopval; ++r) {
+    if (r == 0) {
+      local_stage(ctx.best_u, local_name + " from the global best", settings.local_initial_step);
+    } else {
+      std::vector<double> start(d);
+      for (auto& s : start) s = rng.uniform();
+      local_stage(start, local_name + " from random start " + std::to_string(r), settings.local_initial_step);
+    }
+  }
+  // Polish: restart from the best point with smaller simplices while it still improves
+  // (simplex methods stall on the kinks of the absolute values in Eq. 8)
+  double step = settings.local_initial_step;
+  for (int k = 0; k < settings.n_polish && ctx.best > settings.stopval; ++k) {
+    const double before = ctx.best;
+    step *= 0.2;
+    local_stage(ctx.best_u, local_name + " polish " + std::to_string(k + 1) + " from the best point", step);
+    if (!(ctx.best < before - settings.ftol_abs)) break;
   }
 
   // The best point any evaluation saw

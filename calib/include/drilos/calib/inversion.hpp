@@ -78,10 +78,13 @@ const char* to_string(LocalAlgorithm a);
 
 struct InversionSettings {
   GlobalAlgorithm global = GlobalAlgorithm::direct_l;
-  LocalAlgorithm local = LocalAlgorithm::sbplx;
+  // Nelder-Mead by default: on the kinks of Eq. 8's absolute values Sbplx stalls in 3-d
+  // (OF 3e-6 against 1e-8, tests/unit/calib/inversion_test.cpp)
+  LocalAlgorithm local = LocalAlgorithm::nelder_mead;
   int global_max_evals = 1500;     // budget of the global stage (its usual stopping rule)
   int local_max_evals = 400;       // budget of each local stage
   int n_restarts = 4;              // local stages from seeded random starts (besides the global best)
+  int n_polish = 3;                // restarts from the best point with 5x smaller simplices
   double local_initial_step = 0.05;  // [unit cube] initial simplex size of the local stages
   double xtol_rel = 1e-7;          // local stop: relative parameter change (unit cube)
   double ftol_abs = 1e-12;         // local stop: objective change
