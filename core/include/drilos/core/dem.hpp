@@ -1,0 +1,315 @@
+#pragma once
+// The discrete element engine: soft spheres, linear cohesive-frictional contact law
+// (JCFpm, Scholtès & Donzé 2012), Cundall local damping, leapfrog integration, six planar
+// walls. PHYSICS.md §2.
+//
+//   Model model = make_model(packing, {matrix_params, coating_params}, settings);
+//   State state = make_state(model, packing);
+//   state.external_force = fluid_forces;          // [N], held during equilibration
+//   EquilibriumReport r = equilibrate(model, state, {});
+//
+// A constant Model (what the system is) and an evolving State (what it is doing), as in
+// MuJoCo: every function takes (const Model&, State&). Particle quantities are structures
+// of arrays indexed by particle id; contacts live in a flat array sorted by (i, j).
+// Results depend only on the input and never on the thread count (no atomics: per-contact
+// forces are gathered per particle in a fixed order).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "drilos/base/h5.hpp"
+#include "drilos/core/packing_data.hpp"
+
+namespace drilos {
+class Rng;
+}
+
+namespace drilos::core {
+
+// ---------------------------------------------------------------------------------------
+// Settings
+// ---------------------------------------------------------------------------------------
+
+// Micro parameters of one material (index = material id of the packing: kMatrix, kCoating).
+struct MaterialParams {
+  double young_Pa = 6.7e6;                     // particle stiffness E [Pa]; kn = 2E1R1E2R2/(E1R1+E2R2)
+  double stiffness_ratio = 0.3;                // α = ks/kn [-]
+  double bond_strength_Pa = 870.0;             // nominal (mean) tensile bond strength σt [Pa]
+  std::optional<double> cohesion_Pa;           // bond cohesion c [Pa]; default = σt
+  double friction_deg = 30.0;                  // contact friction angle φ [deg]
+  std::optional<double> residual_friction_deg; // friction of broken bonds [deg]; default = φ
+  double density_kg_m3 = 2640.0;               // particle density ρ [kg m^-3]
+  double weibull_shape = 1.5;                  // Weibull shape k of bond strengths [-]
+  bool cohesive = true;                        // bonds of this material carry cohesion
+};
+
+// Numerical settings of the engine. Defaults are the paper's (PHYSICS.md §2).
+struct DemSettings {
+  double local_damping = 0.1;     // Cundall local damping coefficient λ [-], 0 = undamped
+  double dt_safety = 0.8;         // time step = dt_safety × critical step, in (0, 1] [-]
+  double fixed_dt_s = 0.0;        // > 0: use this time step [s] instead of the critical one
+  double verlet_skin_ratio = 0.2; // Verlet skin = ratio × mean radius [-]; neighbour lists are
+                                  // rebuilt when a particle (or a wall) moved > skin / 2
+  double bond_detection_gap_ratio = 0.0;  // find_bond_pairs(): a pair is bondable when its
+                                          // gap ≤ ratio × min(R1, R2) [-]
+  bool rebond = false;            // a broken bond re-forms (with its strength) on re-contact
+  Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
+  double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
+                                  // runs; report it) [-]
+  int n_threads = 0;              // OpenMP threads, 0 = omp_get_max_threads()
+  double wall_young_Pa = 0.0;     // wall stiffness E_w [Pa] in kn = 2 E R E_w R/(E R + E_w R);
+                                  // 0 = that of the particle (kn = E R)
+  double wall_servo_gain = 0.25;  // stress-controlled walls: displacement per step =
+                                  // gain × (F_target − F) / Σ k_wall [-]
+  double wall_max_speed_ratio = 1e-3;  // cap of a servo wall's displacement per step, as a
+                                       // fraction of the mean radius [-]
+  double max_step_displacement_ratio = 0.5;  // health check: a particle moving more than this
+                                             // × its radius in one step is an error [-]
+};
+
+// ---------------------------------------------------------------------------------------
+// Model: constant after make_model()
+// ---------------------------------------------------------------------------------------
+
+struct Model {
+  std::size_t n_particles = 0;
+  // Particles (n_particles each)
+  std::vector<double> radius;         // [m]
+  std::vector<double> mass;           // [kg] (density scaling included)
+  std::vector<double> inv_mass;       // [kg^-1]
+  std::vector<double> inertia;        // [kg m^2] 2/5 m R^2
+  std::vector<double> inv_inertia;    // [kg^-1 m^-2]
+  std::vector<std::int32_t> material; // index into materials
+  std::vector<std::int32_t> aggregate;  // aggregate id, -1 none
+  // Bonds (n_bonds each), sorted by (i, j), i < j; CSR by i in bond_offset (n_particles + 1)
+  std::vector<std::int32_t> bond_i, bond_j;
+  std::vector<double> bond_area;           // A = π min(R1, R2)^2 [m^2]
+  std::vector<double> bond_tensile_force;  // Fn,max = factor × σt × A [N]
+  std::vector<double> bond_cohesion_force; // factor × c × A [N]
+  std::vector<double> bond_rest_penetration;  // initial penetration R1 + R2 − d0 [m]
+  std::vector<std::int32_t> bond_offset;
+  // Materials and derived constants
+  std::vector<MaterialParams> materials;
+  std::vector<double> tan_friction;        // per material: tan φ [-]
+  std::vector<double> tan_residual;        // per material: tan φ_residual [-]
+  DemSettings settings;
+  double mean_radius = 0.0;  // [m]
+  double min_radius = 0.0;   // [m]
+  double max_radius = 0.0;   // [m]
+  double verlet_skin = 0.0;  // [m]
+  Vec3 box_lo = Vec3::Zero(), box_hi = Vec3::Zero();  // packing box [m]
+
+  std::size_t n_bonds() const { return bond_i.size(); }
+};
+
+// Builds and validates a model (negative or non-finite radius, NaN position, a material id
+// without parameters, a bond naming a missing particle or itself, bad settings →
+// drilos::Error naming the item). `materials[m]` are the parameters of material id m.
+Model make_model(const Packing& packing, std::vector<MaterialParams> materials,
+                 const DemSettings& settings = {});
+
+// ---------------------------------------------------------------------------------------
+// State: evolves with step()
+// ---------------------------------------------------------------------------------------
+
+// Six planar frictionless walls, YADE order: xmin, xmax, ymin, ymax, zmin, zmax.
+// Wall w is normal to axis w / 2; a min wall (w even) pushes particles towards +axis.
+enum class WallMode : std::uint8_t {
+  kOff = 0,       // no wall
+  kFixed = 1,     // immobile
+  kVelocity = 2,  // moves at `velocity_m_s`
+  kStress = 3,    // servo-controlled to `target_stress_Pa`
+};
+
+struct Wall {
+  WallMode mode = WallMode::kOff;
+  double position_m = 0.0;       // plane coordinate along its axis [m]
+  double velocity_m_s = 0.0;     // along +axis [m s^-1] (written by the servo in kStress)
+  double target_stress_Pa = 0.0; // kStress: compressive normal stress to reach [Pa]
+  // Written by contact_forces() each step:
+  double force_N = 0.0;          // compressive normal force of the particles on it [N] (≥ 0)
+  double stiffness_N_m = 0.0;    // Σ normal stiffness of its contacts [N m^-1]
+  int n_contacts = 0;
+};
+
+enum class CrackMode : std::uint8_t { kTensile = 0, kShear = 1 };
+
+// One broken bond (PHYSICS.md §2 "record every break").
+struct CrackRecord {
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  std::int32_t stage = 0;          // State::stage when it broke (pressure-step index)
+  Vec3 point = Vec3::Zero();       // contact point [m]
+  Vec3 normal = Vec3::Zero();      // unit contact normal, i → j (crack-plane normal)
+  CrackMode mode = CrackMode::kTensile;
+  double area_m2 = 0.0;            // bond cross-section A (crack surface) [m^2]
+  std::int32_t material = 0;       // material of particle i
+  std::int32_t aggregate = -1;     // aggregate of particle i
+  std::int32_t i = 0, j = 0;       // particle pair, i < j
+  std::int32_t bond = 0;           // bond index in the model
+};
+
+// Contact flags (Contacts::flags).
+enum ContactFlag : std::uint8_t {
+  kTouching = 1,     // in contact (force-carrying) after the last contact_forces()
+  kBonded = 2,       // carries an intact bond
+  kBrokenBond = 4,   // a bond that broke and whose spheres have not yet separated
+};
+
+// Neighbour pairs (potential contacts), a flat array sorted by (i, j), i < j, with a CSR
+// index by i (`offset`, n_particles + 1) and its transpose by j (`by_j_offset`,
+// `by_j_contact`). Rebuilt by update_neighbours(), history carried over by (i, j).
+struct Contacts {
+  std::vector<std::int32_t> i, j;
+  std::vector<std::int32_t> bond;           // bond index, -1 none
+  std::vector<std::uint8_t> flags;          // ContactFlag bits
+  std::vector<Vec3> shear_force;            // [N] on j by i, in the contact plane (history)
+  std::vector<double> rest_penetration;     // [m] D = penetration − rest (bonds), else 0
+  // Derived at rebuild from the model (not saved):
+  std::vector<double> kn, ks;               // [N m^-1]
+  // Written by contact_forces():
+  std::vector<double> normal_force;         // [N] signed, compression > 0
+  std::vector<Vec3> force;                  // [N] total force on j by i
+  std::vector<Vec3> torque_j;               // [N m] torque on j
+  std::vector<std::int32_t> offset, by_j_offset, by_j_contact;
+
+  std::size_t size() const { return i.size(); }
+};
+
+struct State {
+  // Kinematics (n_particles each), written by integrate()
+  std::vector<Vec3> position;          // [m]
+  std::vector<Vec3> velocity;          // [m s^-1] at t − dt/2 (leapfrog)
+  std::vector<Vec3> angular_velocity;  // [rad s^-1] at t − dt/2
+  // Resultants (n_particles each), written by contact_forces(): contacts + walls +
+  // external + gravity, before damping
+  std::vector<Vec3> force;             // [N]
+  std::vector<Vec3> torque;            // [N m]
+  // Set by the caller (fluid coupling), held constant by step()
+  std::vector<Vec3> external_force;    // [N] (n_particles)
+  // Bonds (n_bonds each)
+  std::vector<std::uint8_t> bond_broken;       // 1 once broken
+  std::vector<double> bond_rest_penetration;   // [m] rest state (reset on re-bonding)
+  // Contacts and neighbour bookkeeping
+  Contacts contacts;
+  std::vector<Vec3> reference_position;  // [m] positions at the last neighbour rebuild
+  std::array<double, 6> reference_wall{};  // [m] wall positions at the last rebuild
+  bool neighbours_valid = false;
+  // Boundaries
+  std::array<Wall, 6> walls;
+  // Clock
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  double dt_s = 0.0;                   // current time step [s]
+  std::int32_t stage = 0;              // label written into each crack (pressure step)
+  // Every bond break, in order
+  std::vector<CrackRecord> cracks;
+  // Counters
+  std::int64_t n_neighbour_rebuilds = 0;
+  // Scratch buffers (sized by make_state, never saved)
+  std::vector<double> scratch_block;   // per-block partial reductions
+  std::vector<std::int32_t> scratch_int;
+};
+
+// A state at rest at the packing positions: walls at the box faces, bottom (zmin) and the
+// four laterals fixed, top (zmax) off; dt from critical_time_step().
+State make_state(const Model& model, const Packing& packing);
+
+// ---------------------------------------------------------------------------------------
+// Stepping (one file per stage in core/src/dem/)
+// ---------------------------------------------------------------------------------------
+
+// One time step: update_neighbours → contact_forces → integrate → apply_walls.
+// Throws drilos::Error (naming the step, stage and particle) on NaN or runaway motion.
+void step(const Model& model, State& state);
+void steps(const Model& model, State& state, std::int64_t n);
+
+// The stages, exposed for tests and tools.
+void update_neighbours(const Model& model, State& state, bool force_rebuild = false);
+void contact_forces(const Model& model, State& state);  // includes external + gravity
+void integrate(const Model& model, State& state);
+void apply_walls(const Model& model, State& state);
+
+struct EquilibriumSettings {
+  double tolerance = 0.01;             // unbalanced-force ratio to reach [-]
+  std::int64_t check_interval = 100;   // steps between checks
+  std::int64_t max_steps = 1'000'000;  // step cap
+  std::int64_t min_steps = 0;          // steps always taken first
+};
+
+struct EquilibriumReport {
+  std::int64_t steps = 0;    // steps taken
+  double ratio = 0.0;        // unbalanced-force ratio at the end [-]
+  bool converged = false;    // false: hit max_steps
+};
+
+// Steps until unbalanced_force_ratio() < tolerance (checked every check_interval steps).
+EquilibriumReport equilibrate(const Model& model, State& state,
+                              const EquilibriumSettings& settings = {});
+
+// ---------------------------------------------------------------------------------------
+// Diagnostics
+// ---------------------------------------------------------------------------------------
+
+// Critical time step [s]: min over particles of √(m / K), K the largest diagonal term of the
+// summed translational contact stiffness (and √(I / K_rot) for rotations); a particle
+// without contacts uses the stiffness of a contact with an identical sphere (kn = E R).
+// Without the dt_safety factor.
+double critical_time_step(const Model& model, const State& state);
+
+// Mean |resultant force| over particles / mean |contact force| over force-carrying contacts
+// (walls included) [-]; 0 when nothing touches. Uses state.force from the last step.
+double unbalanced_force_ratio(const Model& model, const State& state);
+
+struct Energies {
+  double kinetic_translational = 0.0;  // Σ ½ m v² [J]
+  double kinetic_rotational = 0.0;     // Σ ½ I ω² [J]
+  double elastic_normal = 0.0;         // Σ ½ kn D² over touching contacts and walls [J]
+  double elastic_shear = 0.0;          // Σ ½ |Fs|² / ks [J]
+  double total() const {
+    return kinetic_translational + kinetic_rotational + elastic_normal + elastic_shear;
+  }
+};
+Energies energies(const Model& model, const State& state);
+
+// FNV-1a of positions, velocities, angular velocities, contact history, bond flags, walls,
+// clock and cracks.
+std::uint64_t state_hash(const State& state);
+
+// Number of bonds still intact.
+std::size_t n_intact_bonds(const State& state);
+
+// ---------------------------------------------------------------------------------------
+// Bonds and strengths
+// ---------------------------------------------------------------------------------------
+
+// Weibull factor of one bond: X / Γ(1 + 1/k), X ~ Weibull(k, 1), so that the mean strength
+// is the nominal one (Barbosa et al. 2022b).
+double weibull_strength_factor(Rng& rng, double shape);
+
+// Pairs that should be bonded: same aggregate (≥ 0), or both of the coating material, with
+// gap ≤ gap_ratio × min(R1, R2); each gets a Weibull factor drawn from
+// derive_seed(seed, bond index) with the given shape. Sorted by (i, j).
+std::vector<PackingBond> find_bond_pairs(const Packing& packing, double gap_ratio,
+                                         std::uint64_t seed, double weibull_shape = 1.5);
+
+// ---------------------------------------------------------------------------------------
+// Persistence: save → load → continue reproduces an uninterrupted run bit for bit
+// ---------------------------------------------------------------------------------------
+
+// Writes the state into group `group` of a new HDF5 file (replaced atomically).
+void save_state(const State& state, const std::filesystem::path& path,
+                const std::string& group = "dem_state");
+// Reads a state saved by save_state for this model (sizes checked → drilos::Error).
+State load_state(const Model& model, const std::filesystem::path& path,
+                 const std::string& group = "dem_state");
+// The same, into / from an open file (e.g. a simulation checkpoint holding other groups).
+void save_state(const State& state, h5::File& file, const std::string& group);
+State load_state(const Model& model, const h5::File& file, const std::string& group);
+
+}  // namespace drilos::core
