@@ -97,6 +97,8 @@ struct Model {
   std::vector<MaterialParams> materials;
   std::vector<double> tan_friction;        // per material: tan φ [-]
   std::vector<double> tan_residual;        // per material: tan φ_residual [-]
+  // Per material pair (a × n_materials + b): tan(min(φa, φb)) and its residual value [-]
+  std::vector<double> pair_tan_friction, pair_tan_residual;
   DemSettings settings;
   double mean_radius = 0.0;  // [m]
   double min_radius = 0.0;   // [m]
@@ -135,6 +137,7 @@ struct Wall {
   double force_N = 0.0;          // compressive normal force of the particles on it [N] (≥ 0)
   double stiffness_N_m = 0.0;    // Σ normal stiffness of its contacts [N m^-1]
   int n_contacts = 0;
+  double elastic_energy_J = 0.0;  // Σ ½ k pen² of its contacts [J]
 };
 
 enum class CrackMode : std::uint8_t { kTensile = 0, kShear = 1 };
@@ -181,6 +184,16 @@ struct Contacts {
   std::size_t size() const { return i.size(); }
 };
 
+// Cell list of the neighbour search (scratch, rebuilt with the neighbour list).
+struct CellGrid {
+  Vec3 lo = Vec3::Zero();             // [m] lower corner
+  double cell_m = 0.0;                // [m] cell edge
+  std::array<int, 3> dims{1, 1, 1};   // cells per axis
+  std::vector<std::int32_t> cell_start;  // (n_cells + 1) CSR into `particles`
+  std::vector<std::int32_t> particles;   // particle ids by cell, ascending within a cell
+  std::vector<std::int32_t> particle_cell;  // cell of each particle
+};
+
 struct State {
   // Kinematics (n_particles each), written by integrate()
   std::vector<Vec3> position;          // [m]
@@ -198,8 +211,7 @@ struct State {
   // Contacts and neighbour bookkeeping
   Contacts contacts;
   std::vector<Vec3> reference_position;  // [m] positions at the last neighbour rebuild
-  std::array<double, 6> reference_wall{};  // [m] wall positions at the last rebuild
-  bool neighbours_valid = false;
+  bool neighbours_valid = false;  // set false after moving particles by hand: forces a rebuild
   // Boundaries
   std::array<Wall, 6> walls;
   // Clock
@@ -214,6 +226,8 @@ struct State {
   // Scratch buffers (sized by make_state, never saved)
   std::vector<double> scratch_block;   // per-block partial reductions
   std::vector<std::int32_t> scratch_int;
+  Contacts contacts_back;              // the previous list during a rebuild
+  CellGrid grid;
 };
 
 // A state at rest at the packing positions: walls at the box faces, bottom (zmin) and the

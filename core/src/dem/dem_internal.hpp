@@ -1,0 +1,89 @@
+#pragma once
+// Internals shared by the DEM stages: thread count, fixed-size reduction blocks (so that
+// sums do not depend on the thread count), wall geometry, contact stiffness, health errors.
+#include <omp.h>
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <string>
+
+#include "drilos/core/dem.hpp"
+
+namespace drilos::core::detail {
+
+// Particles per reduction block: partial sums are formed per block in index order, then
+// summed over blocks in order, whatever the number of threads.
+inline constexpr std::size_t kBlock = 256;
+
+inline std::size_t n_blocks(std::size_t n) { return (n + kBlock - 1) / kBlock; }
+
+inline int thread_count(const Model& model) {
+  return model.settings.n_threads > 0 ? model.settings.n_threads : omp_get_max_threads();
+}
+
+// Internal contact flags beyond the public ones (cleared by the crack pass).
+inline constexpr std::uint8_t kJustBrokeTensile = 8;
+inline constexpr std::uint8_t kJustBrokeShear = 16;
+
+// Wall w: axis w / 2; inward normal +axis for even w (min walls), −axis for odd w.
+inline int wall_axis(int w) { return w / 2; }
+inline double wall_inward(int w) { return (w % 2 == 0) ? 1.0 : -1.0; }
+
+// Normal stiffness of two spheres, kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) (PHYSICS.md §2).
+inline double pair_stiffness(double e1r1, double e2r2) {
+  return (e1r1 + e2r2) > 0.0 ? 2.0 * e1r1 * e2r2 / (e1r1 + e2r2) : 0.0;
+}
+
+// Normal stiffness of particle p against a wall (the wall a sphere of the same radius,
+// Young's modulus wall_young_Pa or, when 0, that of the particle: kn = E R).
+inline double wall_stiffness(const Model& model, std::size_t p) {
+  const double e = model.materials[static_cast<std::size_t>(model.material[p])].young_Pa;
+  const double ew = model.settings.wall_young_Pa > 0.0 ? model.settings.wall_young_Pa : e;
+  const double r = model.radius[p];
+  return pair_stiffness(e * r, ew * r);
+}
+
+// Throws the numerical-health error: "dem: step S, stage X: particle P: what".
+[[noreturn]] void health_fail(const State& state, const char* stage, std::int64_t particle,
+                              const std::string& what);
+
+// Derived per-contact arrays (kn, ks, CSR by i and by j) from contacts.i / j / bond.
+void finish_contacts(const Model& model, Contacts& c);
+
+// Sizes every per-particle buffer of a state for the model.
+void size_buffers(const Model& model, State& state);
+
+}  // namespace drilos::core::detail
+
+namespace drilos::core::detail {
+
+// Cell list over the current positions with cells of edge ≥ min_cell_m (made larger when
+// the bounding box would need more than ~4 cells per particle). Serial counting sort:
+// particles appear in ascending id within each cell.
+void build_grid(const std::vector<Vec3>& position, double min_cell_m, CellGrid& grid);
+
+inline int grid_coord(const CellGrid& g, double x, double lo, int dim) {
+  const int c = static_cast<int>((x - lo) / g.cell_m);
+  return c < 0 ? 0 : (c >= dim ? dim - 1 : c);
+}
+
+// Calls f(j) for every particle j in the 27 cells around x.
+template <class F>
+inline void for_each_near(const CellGrid& g, const Vec3& x, F&& f) {
+  const int cx = grid_coord(g, x.x(), g.lo.x(), g.dims[0]);
+  const int cy = grid_coord(g, x.y(), g.lo.y(), g.dims[1]);
+  const int cz = grid_coord(g, x.z(), g.lo.z(), g.dims[2]);
+  for (int z = (cz > 0 ? cz - 1 : 0); z <= (cz + 1 < g.dims[2] ? cz + 1 : cz); ++z)
+    for (int y = (cy > 0 ? cy - 1 : 0); y <= (cy + 1 < g.dims[1] ? cy + 1 : cy); ++y) {
+      const int row = (z * g.dims[1] + y) * g.dims[0];
+      const int x0 = row + (cx > 0 ? cx - 1 : 0);
+      const int x1 = row + (cx + 1 < g.dims[0] ? cx + 1 : cx);
+      // cells x0..x1 are contiguous: one range of the CSR
+      for (std::int32_t k = g.cell_start[static_cast<std::size_t>(x0)];
+           k < g.cell_start[static_cast<std::size_t>(x1) + 1]; ++k)
+        f(g.particles[static_cast<std::size_t>(k)]);
+    }
+}
+
+}  // namespace drilos::core::detail

@@ -1,0 +1,47 @@
+// One DEM step as its list of stages, and the quasi-static equilibration loop.
+#include <limits>
+
+#include "dem/dem_internal.hpp"
+#include "drilos/base/error.hpp"
+
+namespace drilos::core {
+
+void step(const Model& model, State& state) {
+  update_neighbours(model, state);
+  contact_forces(model, state);  // contacts, walls, external forces, gravity
+  integrate(model, state);
+  apply_walls(model, state);
+  state.time_s += state.dt_s;
+  ++state.step;
+}
+
+void steps(const Model& model, State& state, std::int64_t n) {
+  for (std::int64_t k = 0; k < n; ++k) step(model, state);
+}
+
+EquilibriumReport equilibrate(const Model& model, State& state, const EquilibriumSettings& settings) {
+  if (!(settings.tolerance > 0.0)) fail("equilibrate", "tolerance", std::to_string(settings.tolerance), "> 0");
+  if (settings.check_interval < 1)
+    fail("equilibrate", "check_interval", std::to_string(settings.check_interval), ">= 1");
+  if (settings.max_steps < 0 || settings.min_steps < 0)
+    fail("equilibrate", "max_steps/min_steps", "a negative count", ">= 0");
+  EquilibriumReport report;
+  report.ratio = std::numeric_limits<double>::infinity();
+  // Step, checking the unbalanced-force ratio every check_interval steps
+  while (report.steps < settings.max_steps) {
+    step(model, state);
+    ++report.steps;
+    if (report.steps >= settings.min_steps && report.steps % settings.check_interval == 0) {
+      report.ratio = unbalanced_force_ratio(model, state);
+      if (report.ratio < settings.tolerance) {
+        report.converged = true;
+        return report;
+      }
+    }
+  }
+  if (report.steps > 0) report.ratio = unbalanced_force_ratio(model, state);
+  report.converged = report.ratio < settings.tolerance;
+  return report;
+}
+
+}  // namespace drilos::core

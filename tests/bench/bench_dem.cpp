@@ -1,0 +1,118 @@
+// DEM throughput benchmark (issue 2): a bonded random packing of 10 000 spheres (about
+// 9 bonded contacts each, FCC-jittered, polydisperse), 1000 steps, on 1 thread and on all
+// threads. Prints contact updates per second per core and particle-steps per second, and
+// their ratio to the target (50 M contact updates / s / core) and to a typical established
+// DEM code (~5 M).
+//
+//   build/release/tests/bench/bench_dem [n_particles] [n_steps] [--shuffle]
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "../support/dem_scenes.hpp"
+#include "drilos/base/random.hpp"
+#include "drilos/core/dem.hpp"
+
+using namespace drilos;
+using namespace drilos::core;
+
+namespace {
+
+struct Result {
+  double seconds = 0, contacts_per_step = 0, pairs = 0;
+  std::int64_t rebuilds = 0, steps = 0;
+  std::uint64_t hash = 0;
+};
+
+std::size_t touching(const State& s) {
+  std::size_t n = 0;
+  for (auto f : s.contacts.flags) n += (f & kTouching) ? 1 : 0;
+  return n;
+}
+
+Result run(const Packing& packing, int threads, std::int64_t n_steps) {
+  DemSettings settings;
+  settings.n_threads = threads;
+  MaterialParams mat;
+  mat.young_Pa = 6.7e6;
+  mat.bond_strength_Pa = 1e9;  // strong bonds: the packing deforms without breaking
+  Model model = make_model(packing, {mat}, settings);
+  State state = make_state(model, packing);
+  test::walls_off(state);
+  // Drift the whole packing by ~2 skins over the run (neighbour rebuilds happen) plus a
+  // random thermal part of the same order
+  Rng rng(7);
+  const double drift = 2.0 * model.verlet_skin / (static_cast<double>(n_steps) * state.dt_s);
+  for (auto& v : state.velocity)
+    v = Vec3(drift, 0.5 * drift, 0.0) + drift * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  steps(model, state, 20);  // warm-up (first touches, caches)
+  const std::int64_t rebuilds0 = state.n_neighbour_rebuilds;
+  const std::size_t c0 = touching(state);
+  const auto t0 = std::chrono::steady_clock::now();
+  steps(model, state, n_steps);
+  const auto t1 = std::chrono::steady_clock::now();
+  Result r;
+  r.seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.contacts_per_step = 0.5 * static_cast<double>(c0 + touching(state));
+  r.pairs = static_cast<double>(state.contacts.size());
+  r.rebuilds = state.n_neighbour_rebuilds - rebuilds0;
+  r.steps = n_steps;
+  r.hash = state_hash(state);
+  return r;
+}
+
+void report(const char* label, int threads, const Result& r, std::size_t n) {
+  const double cups = r.contacts_per_step * static_cast<double>(r.steps) / r.seconds;
+  const double per_core = cups / threads;
+  const double psteps = static_cast<double>(n) * static_cast<double>(r.steps) / r.seconds;
+  std::printf("%-12s threads %2d: %.3f s, %.0f contacts/step (%.0f pairs listed), %lld rebuilds\n", label, threads,
+              r.seconds, r.contacts_per_step, r.pairs, static_cast<long long>(r.rebuilds));
+  std::printf("             contact updates/s: %.3e total, %.3e per core (%.2f x target 5.0e7, %.1f x 5e6 reference)\n",
+              cups, per_core, per_core / 5e7, per_core / 5e6);
+  std::printf("             particle-steps/s:  %.3e total, %.3e per core; state hash %016llx\n", psteps,
+              psteps / threads, static_cast<unsigned long long>(r.hash));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  test::BondedPackingSpec spec;
+  std::int64_t n_steps = 1000;
+  int pos = 0;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--shuffle") == 0) {
+      spec.shuffle = true;
+    } else if (pos == 0) {
+      spec.n_particles = static_cast<std::size_t>(std::atol(argv[a]));
+      ++pos;
+    } else {
+      n_steps = std::atol(argv[a]);
+    }
+  }
+  const auto tb0 = std::chrono::steady_clock::now();
+  const Packing packing = test::bonded_lattice_packing(spec);
+  const double t_build = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb0).count();
+  std::vector<int> per(packing.size(), 0);
+  for (const auto& b : packing.bonds) ++per[static_cast<std::size_t>(b.i)], ++per[static_cast<std::size_t>(b.j)];
+  int lo = 1 << 30, hi = 0;
+  for (int k : per) lo = std::min(lo, k), hi = std::max(hi, k);
+  std::printf("bench_dem: %zu spheres, %zu bonds (%.2f per sphere, min %d, max %d), %s order, %lld steps; "
+              "scene built in %.2f s\n",
+              packing.size(), packing.bonds.size(), 2.0 * static_cast<double>(packing.bonds.size()) / static_cast<double>(packing.size()),
+              lo, hi, spec.shuffle ? "shuffled" : "lattice", static_cast<long long>(n_steps), t_build);
+  const int all = omp_get_max_threads();
+  const Result r1 = run(packing, 1, n_steps);
+  report("1 thread", 1, r1, packing.size());
+  if (all > 1) {
+    const Result ra = run(packing, all, n_steps);
+    report("all threads", all, ra, packing.size());
+    std::printf("speed-up %.2f on %d threads; hash %s across thread counts\n", r1.seconds / ra.seconds, all,
+                r1.hash == ra.hash ? "identical" : "DIFFERENT");
+  }
+  return 0;
+}
