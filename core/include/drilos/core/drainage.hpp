@@ -1,0 +1,113 @@
+#pragma once
+// Quasi-static drainage with trapping of both phases (seed paper §2.2, PHYSICS §4): air at
+// pressure 0 enters from one box face (default the top, zmax), water at −pc leaves through
+// another (default the bottom, zmin). At each capillary pressure pc, air invades every water
+// pore connected through air to the air reservoir across a throat with pc > γ / r_entry and
+// pc > γ / R_body(pore), repeated until stable; water clusters cut off from the water
+// reservoir are then trapped for good, air clusters cut off from the air reservoir too.
+//
+// The invasion runs on an abstract graph (PoreGraph: volumes, body radii, throats with entry
+// radii, reservoir flags) so that hand-built networks test it; graph_of() views a PoreNetwork.
+// Reservoir pores: pores touching the air face are the air reservoir (air from the start);
+// pores touching the water face are the water reservoir (always water).
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "drilos/core/pore_network.hpp"
+
+namespace drilos::core {
+
+enum Phase : std::uint8_t { kAir = 0, kWater = 1 };
+
+struct DrainageSettings {
+  double surface_tension = 0.0728;  // γ [N/m] (water, 20 °C)
+  // Capillary pressure steps [Pa], strictly increasing, all > 0 (default 50, 100, ..., 10000).
+  std::vector<double> pc_steps = default_pc_steps();
+  std::int32_t air_face = kFaceZmax;    // air (non-wetting) reservoir face
+  std::int32_t water_face = kFaceZmin;  // water (wetting) reservoir face
+  // Count pores touching any box face in the saturation (YADE's default: no).
+  bool boundary_pores_in_saturation = false;
+
+  // pc from `first` to `last` [Pa] in steps of `step` [Pa].
+  static std::vector<double> default_pc_steps(double first = 50.0, double last = 10000.0,
+                                              double step = 50.0);
+};
+// Throws drilos::Error naming the field: γ ≤ 0, faces out of range or equal, pc list empty,
+// non-positive or not strictly increasing.
+void validate(const DrainageSettings& settings);
+
+// The graph the invasion runs on (non-owning views, n_pores / n_throats entries).
+struct PoreGraph {
+  std::span<const double> pore_volume;               // [m³]
+  std::span<const double> pore_radius;               // [m] body radius (≤ 0: never invaded)
+  std::span<const std::uint8_t> pore_faces;          // face bitmask (reservoir membership)
+  std::span<const std::array<std::int32_t, 2>> throat_pores;
+  std::span<const double> throat_entry_radius;       // [m] (≤ 0: closed)
+  std::span<const std::int32_t> pore_throat_offset;  // CSR, n_pores + 1
+  std::span<const std::int32_t> pore_throat;
+  std::int32_t n_pores() const { return static_cast<std::int32_t>(pore_volume.size()); }
+};
+PoreGraph graph_of(const PoreNetwork& network);
+
+struct DrainageState {
+  std::vector<std::uint8_t> phase;    // per pore: kWater or kAir
+  // Per pore: 1 if the pore's phase cluster has lost its reservoir (trapped water or trapped
+  // air, as `phase` says). Trapped water never drains; trapped air rejoins the reservoir air
+  // if connected to it again (after a re-triangulation).
+  std::vector<std::uint8_t> trapped;
+  std::vector<double> trap_pc;        // [Pa] pc at which the pore's water was trapped (0 if not)
+  std::vector<std::uint8_t> in_reservoir;  // per pore: connected through its phase to its reservoir
+  double pc = 0.0;                    // [Pa] current capillary pressure
+  // Scratch (sized once, reused; no allocation per step)
+  std::vector<std::int32_t> stack;
+};
+
+// All water, air reservoir pores air; water connected to its reservoir.
+DrainageState saturated_state(const PoreGraph& graph, const DrainageSettings& settings = {});
+DrainageState saturated_state(const PoreNetwork& network, const DrainageSettings& settings = {});
+
+struct InvasionReport {
+  std::int64_t n_invaded = 0;            // pores turned water → air at this pc
+  std::int64_t n_newly_trapped_water = 0;
+  std::int64_t n_trapped_water = 0;      // all trapped water pores
+  std::int64_t n_trapped_air = 0;
+  bool breakthrough = false;             // air reaches a pore adjacent to the water reservoir
+  double saturation = 0.0;               // after the step
+};
+
+// One capillary-pressure step (pc ≥ state.pc expected but not required). Throws on a graph /
+// state size mismatch or pc < 0.
+InvasionReport invade(const PoreGraph& graph, DrainageState& state, double pc,
+                      const DrainageSettings& settings);
+InvasionReport invade(const PoreNetwork& network, DrainageState& state, double pc,
+                      const DrainageSettings& settings);
+
+// Re-evaluates reservoir connectivity and trapping without invading (after a transfer).
+void update_trapping(const PoreGraph& graph, DrainageState& state, const DrainageSettings& settings);
+
+// Sw = Σ water pore volume / Σ pore volume over the counted pores [-].
+double saturation(const PoreGraph& graph, const DrainageState& state, const DrainageSettings& settings);
+double saturation(const PoreNetwork& network, const DrainageState& state,
+                  const DrainageSettings& settings);
+
+// Phase transfer after re-triangulation: each new pore takes the phase of the old pore that
+// contains its centre (water if none). Returns the new phase array.
+std::vector<std::uint8_t> transfer_phases(const PoreNetwork& old_net, const DrainageState& old_state,
+                                          const PoreNetwork& new_net);
+// Same, carrying the trapped flags and trap pressures too, then re-evaluating reservoirs
+// and trapping on the new network at old_state.pc.
+DrainageState transfer_state(const PoreNetwork& old_net, const DrainageState& old_state,
+                             const PoreNetwork& new_net, const DrainageSettings& settings);
+
+// Pore pressures of the state [Pa]: air 0, water −pc, trapped water −trap_pc.
+void pore_pressures(const DrainageState& state, std::vector<double>& pressure_out);
+
+// Total fluid force on every particle [N] (resized, overwritten): pressure integral over
+// the sphere surfaces (pressure_forces) plus the meniscus forces on air–water throats
+// (meniscus_forces, seed Eq. 2–6). Optional wall forces [N].
+void fluid_forces(const PoreNetwork& network, const DrainageState& state,
+                  std::vector<Vec3>& force_out, std::array<Vec3, 6>* wall_force_out = nullptr);
+
+}  // namespace drilos::core
