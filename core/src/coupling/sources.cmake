@@ -1,2 +1,3 @@
 # Sources of the coupling module of drilos::core (paths relative to this file's folder).
-list(APPEND DRILOS_CORE_SOURCES)
+list(APPEND DRILOS_CORE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/bridge.cpp)

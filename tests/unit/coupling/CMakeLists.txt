@@ -1,1 +1,5 @@
 # Unit tests of core/coupling
+drilos_add_test(NAME test_coupling
+  SOURCES bridge_test.cpp
+  LIBS drilos::core
+  TIMEOUT 120)
