@@ -1,0 +1,167 @@
+#pragma once
+// The coupled DEM–2PFV drainage run (seed paper §2.2, PHYSICS §4–6): for each capillary
+// pressure step,
+//   invade (with trapping) → fluid forces (pore pressures, menisci, pendular bridges) into
+//   State::external_force → equilibrate (DEM) → re-triangulate the moved packing →
+//   transfer phases, re-evaluate reservoirs and trapping → observe → checkpoint.
+// `rigid` skips the DEM (and the re-triangulation: nothing moves): the pure-invasion pc–Sw
+// curve of any packing.
+//
+// Outputs in `out_dir` (layouts in README.coupling.md), all written atomically after every
+// pressure step: run.h5 (per-step observables, per-run throat distribution, provenance),
+// curve.csv (one line per step, units in the header), checkpoint.h5 (DEM state, drainage
+// state, finished steps), and optional ParaView frames frames/particles_NNNN.vtp,
+// frames/pores_NNNN.vtp. An interrupted run restarted with `resume` continues after the
+// last finished step and gives the same result as an uninterrupted run.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "drilos/core/bridge.hpp"
+#include "drilos/core/dem.hpp"
+#include "drilos/core/drainage.hpp"
+#include "drilos/core/packing_data.hpp"
+#include "drilos/core/pore_network.hpp"
+
+namespace drilos {
+class ConfigFile;
+}
+
+namespace drilos::core {
+
+// ---------------------------------------------------------------------------------------
+// Settings
+// ---------------------------------------------------------------------------------------
+
+struct SimulationSettings {
+  // Invasion: γ [N/m], pc steps [Pa] (default 50 … 10 000 in 50 Pa steps), reservoir faces
+  DrainageSettings drainage;
+  // Mechanical equilibrium after each pressure step (PHYSICS §2)
+  double equilibrium_tolerance = 0.01;            // unbalanced-force ratio to reach [-]
+  std::int64_t equilibrium_check_interval = 100;  // DEM steps between checks
+  std::int64_t equilibrium_max_steps = 100'000;   // step cap per pressure step
+  std::int64_t equilibrium_min_steps = 0;         // steps always taken first
+  bool rigid = false;          // particles fixed: invasion only
+  bool retriangulate = true;   // rebuild the pore network after each equilibration
+  // Pendular bridges at contacts whose surrounding pores have all drained (PHYSICS §5)
+  bool bridges = true;
+  BridgeLaw bridge_law = BridgeLaw::laplace_young;
+  // Micro parameters, index = material id (kMatrix, kCoating); DEM numerics
+  std::vector<MaterialParams> materials = {MaterialParams{}, MaterialParams{}};
+  DemSettings dem;
+  // Observables (PHYSICS §6); the costly ones can be switched off
+  int laser_points = 640;       // points of the virtual laser line [-]
+  bool permeability = true;     // vertical permeability of the water-filled network
+  bool tortuosity = true;       // geometric tortuosity, top → bottom
+  bool section = true;          // inter-aggregate pore area on the mid-height section
+  double section_pixel_m = 3e-6;  // pixel of the section [m] (paper: 3 µm)
+  // ParaView frames: pressure-step indices (0-based) to write; every_n > 0 adds every n-th
+  std::vector<std::int64_t> frames;
+  std::int64_t frame_every = 0;
+};
+
+// Reads the [drainage], [dem] and [materials.matrix] / [materials.coating] sections of a
+// TOML document into `s` (keys not given keep their value in `s`). Does not call finish():
+// the caller does, after every stage has read its sections. Errors name file and key.
+void read_simulation_settings(ConfigFile& doc, SimulationSettings& s);
+// Loads a TOML file holding only those sections (unknown keys → drilos::Error).
+SimulationSettings load_simulation_settings(const std::filesystem::path& path);
+// Throws drilos::Error naming the field (pc list not strictly increasing, no or equal
+// reservoir faces, γ ≤ 0, non-positive stiffness, …).
+void validate(const SimulationSettings& s);
+// Settings as TOML text (provenance; read back by read_simulation_settings).
+std::string settings_toml(const SimulationSettings& s);
+// Face name ("xmin" … "zmax") ↔ BoxFace.
+std::int32_t face_from_name(const std::string& name, const std::string& where);
+std::string face_name(std::int32_t face);
+
+// ---------------------------------------------------------------------------------------
+// Per-step record
+// ---------------------------------------------------------------------------------------
+
+struct StepRecord {
+  std::int64_t step = 0;           // pressure-step index (0-based)
+  double pc = 0.0;                 // [Pa] capillary pressure
+  double saturation = 0.0;         // [-] water saturation Sw after the step
+  double height = 0.0;             // [m] mean top-surface height (laser line)
+  double strain = 0.0;             // [-] true vertical strain ln(1 + (h0 − h)/h0)
+  double porosity = 0.0;           // [-] in the initial box below the current height
+  std::array<std::int64_t, 4> cracks_new{};  // tensile-matrix, tensile-coating, shear-matrix, shear-coating
+  std::array<std::int64_t, 4> cracks_cum{};  // cumulative, same order
+  double crack_area_new = 0.0;     // [m²]
+  double crack_area_cum = 0.0;     // [m²]
+  double speed_mean = 0.0;         // [m/s] mean particle speed over the step's DEM samples
+  double speed_std = 0.0;          // [m/s] its spread (standard deviation)
+  std::int64_t equilibrium_steps = 0;  // DEM steps used
+  bool converged = true;           // false: hit the step cap
+  double unbalanced_ratio = 0.0;   // [-] at the end of the step
+  std::int64_t n_invaded = 0;      // pores drained at this step
+  std::int64_t n_trapped_water = 0;  // trapped water pores after the step
+  bool breakthrough = false;       // air reached the water reservoir side
+  std::int64_t n_bridges = 0;      // pendular bridges applied
+  double bridge_force = 0.0;       // [N] sum of bridge force magnitudes
+  Vec3 fluid_force = Vec3::Zero(); // [N] Σ external (fluid + bridge) force on the particles
+  std::array<double, 6> wall_force{};  // [N] compressive force of the particles on each wall
+  double permeability = 0.0;       // [m²] vertical, water-filled network (NaN: not computed)
+  double tortuosity = 0.0;         // [-] geometric, top → bottom (NaN: not computed / no path)
+  double section_inter_area = 0.0; // [m²] inter-aggregate pores on the mid section (NaN: off)
+  double time_s = 0.0;             // [s] DEM time at the end of the step
+  // Wall-clock split of this step [s]
+  double t_triangulation = 0.0, t_entry = 0.0, t_invasion = 0.0, t_forces = 0.0, t_dem = 0.0,
+         t_observe = 0.0;
+};
+
+// ---------------------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------------------
+
+struct RunOptions {
+  std::filesystem::path out_dir;     // where run.h5, curve.csv, checkpoint.h5 go ("" = no files)
+  bool resume = false;               // continue from out_dir/checkpoint.h5
+  std::int64_t stop_after = -1;      // ≥ 0: stop after this many steps in this call (tests)
+  std::string packing_source;        // provenance: file name
+  std::string packing_hash;          // provenance: hash of the packing file
+  bool quiet = true;                 // progress lines on stderr when false
+};
+
+struct RunResult {
+  std::vector<StepRecord> steps;     // every finished step (including resumed ones)
+  bool completed = false;            // all pc steps done
+  double initial_height = 0.0;       // [m] h0
+  std::array<std::int64_t, 4> throat_class_count{};  // P1..P4 of the initial network
+  std::array<double, 4> throat_class_fraction{};
+  std::uint64_t final_hash = 0;      // DEM state hash ⊕ phases (determinism checks)
+  std::vector<std::uint8_t> final_phase;  // per pore of the final network
+  std::vector<Vec3> final_position;       // [m]
+};
+
+// Runs (or resumes) the drainage of `packing`. Throws drilos::Error on an empty packing,
+// invalid settings, or a checkpoint that does not belong to this packing and settings.
+RunResult run_drainage(const Packing& packing, const SimulationSettings& settings,
+                       const RunOptions& options = {});
+
+// ---------------------------------------------------------------------------------------
+// Stages (exposed for tests and benchmarks)
+// ---------------------------------------------------------------------------------------
+
+// Pairs (i < j) of particles joined by a Delaunay edge all of whose incident pores hold
+// air: candidates for pendular bridges (PHYSICS §5). Edges to box faces are left out.
+void dry_edges(const PoreNetwork& network, const std::vector<std::uint8_t>& phase,
+               std::vector<std::array<std::int32_t, 2>>& out);
+
+struct BridgeSummary {
+  std::int64_t n_bridges = 0;
+  double total_force = 0.0;  // [N] Σ |F|
+};
+// Adds the bridge force at suction `pc` [Pa] of every dry edge within its rupture distance
+// to `force` (n_particles), equal and opposite on the two spheres.
+BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& edges,
+                                const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                double pc, double gamma, BridgeLaw law, std::vector<Vec3>& force);
+
+// Writes curve.csv text (header with units, one line per step).
+std::string curve_csv(const std::vector<StepRecord>& steps);
+
+}  // namespace drilos::core

@@ -1,0 +1,166 @@
+// Adapter from the coupling to the observables module (see observe.hpp).
+#include "observe.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "drilos/base/error.hpp"
+
+#if __has_include("drilos/core/observables.hpp")
+#include "drilos/core/observables.hpp"
+#define DRILOS_HAVE_OBSERVABLES 1
+#else
+#define DRILOS_HAVE_OBSERVABLES 0
+#endif
+
+namespace drilos::core::observe {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+#if DRILOS_HAVE_OBSERVABLES
+
+struct Observer::Impl {
+  LaserLine line;
+  PermeabilityWorkspaceHandle permeability;
+  TortuosityWorkspace tortuosity;
+  SectionWorkspace section;
+};
+
+Observer::Observer() : impl_(std::make_unique<Impl>()) {}
+Observer::~Observer() = default;
+
+double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points) {
+  LaserLineSettings ls;
+  ls.n_points = n_points;
+  laser_line(p.position, p.radius, lo, hi, ls, impl_->line);
+  return impl_->line.mean_height;
+}
+
+namespace {
+core::PoreGraph graph_view(const Pores& pores) {
+  core::PoreGraph g;
+  g.pore_centre = pores.centre;
+  g.pore_volume = pores.volume;
+  g.pore_faces = pores.faces;
+  g.throat_pore = pores.throat_pore;
+  g.throat_radius = pores.throat_radius;
+  g.throat_area = pores.throat_area;
+  return g;
+}
+}  // namespace
+
+Result Observer::observe(const Particles& p, const Pores& pores, const Vec3& lo, const Vec3& hi,
+                         const Settings& s) {
+  Result r;
+  // Laser line, then porosity of the box below the surface (spheres clipped at its faces)
+  r.height = height(p, lo, hi, s.laser_points);
+  Vec3 top = hi;
+  top.z() = r.height;
+  r.porosity = porosity_in_box(p.position, p.radius, lo, top, s.particle_density).porosity;
+  const core::PoreGraph g = graph_view(pores);
+  // Vertical permeability of the water-filled network (Poiseuille throats)
+  r.permeability = kNaN;
+  if (s.permeability) {
+    const AxisFlow f = directional_permeability(g, pores.water, 2, lo, hi, PermeabilitySettings{},
+                                                impl_->permeability);
+    r.permeability = f.permeability;
+  }
+  // Geometric tortuosity of the pore space, top to bottom
+  r.tortuosity = kNaN;
+  if (s.tortuosity) {
+    const TortuosityResult t = geometric_tortuosity(g, {}, 2, lo, hi, impl_->tortuosity);
+    r.tortuosity = t.connected ? t.tortuosity : kNaN;
+  }
+  // Inter-aggregate pore area on the fixed section
+  r.section_inter_area = kNaN;
+  if (s.section) {
+    SectionSettings ss;
+    ss.z = s.section_z;
+    ss.pixel = s.section_pixel;
+    r.section_inter_area =
+        section_pore_area(p.position, p.radius, p.aggregate, p.material, lo, hi, ss, impl_->section)
+            .inter_area;
+  }
+  return r;
+}
+
+std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius) {
+  std::array<std::int64_t, 4> c{};
+  for (const double r : throat_radius)
+    if (r > 0.0) ++c[static_cast<std::size_t>(throat_class(r))];
+  return c;
+}
+
+bool have_observables() { return true; }
+
+void write_frames(const std::string& particles_path, const std::string& pores_path,
+                  const Particles& p, std::span<const Vec3> displacement,
+                  std::span<const Vec3> force, std::span<const std::int32_t> broken_bonds,
+                  const Pores& pores) {
+  ParticleFrame f;
+  f.position = p.position;
+  f.radius = p.radius;
+  f.displacement = displacement;
+  f.force = force;
+  f.broken_bonds = broken_bonds;
+  write_particles_vtp(particles_path, f);
+  write_pores_vtp(pores_path, pores.centre, pores.volume, pores.water);
+}
+
+#else  // without the observables module: simple stand-ins, flow observables NaN
+
+struct Observer::Impl {};
+Observer::Observer() : impl_(std::make_unique<Impl>()) {}
+Observer::~Observer() = default;
+
+// Brute-force laser line along x at mid y: height = max over spheres of zc + √(r² − dx² − dy²).
+double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points) {
+  const double y = 0.5 * (lo.y() + hi.y());
+  double sum = 0.0;
+  int hits = 0;
+  for (int k = 0; k < n_points; ++k) {
+    const double x = lo.x() + (hi.x() - lo.x()) * (k + 0.5) / n_points;
+    double best = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < p.radius.size(); ++i) {
+      const double dx = x - p.position[i].x(), dy = y - p.position[i].y();
+      const double h2 = p.radius[i] * p.radius[i] - dx * dx - dy * dy;
+      if (h2 > 0.0) best = std::max(best, p.position[i].z() + std::sqrt(h2));
+    }
+    if (std::isfinite(best)) { sum += best; ++hits; }
+  }
+  if (hits == 0) fail("", "laser line", "no sphere under the line", "a packing under the laser");
+  return sum / hits;
+}
+
+Result Observer::observe(const Particles& p, const Pores&, const Vec3& lo, const Vec3& hi,
+                         const Settings& s) {
+  Result r;
+  r.height = height(p, lo, hi, s.laser_points);
+  double solid = 0.0;
+  for (const double rad : p.radius) solid += 4.0 / 3.0 * std::numbers::pi * rad * rad * rad;
+  const double box = (hi.x() - lo.x()) * (hi.y() - lo.y()) * (r.height - lo.z());
+  r.porosity = 1.0 - solid / box;
+  r.permeability = r.tortuosity = r.section_inter_area = kNaN;
+  return r;
+}
+
+std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius) {
+  std::array<std::int64_t, 4> c{};
+  for (const double r : throat_radius) {
+    if (!(r > 0.0)) continue;
+    c[r > 1e-4 ? 0 : r > 1e-5 ? 1 : r > 1.3e-6 ? 2 : 3] += 1;
+  }
+  return c;
+}
+
+bool have_observables() { return false; }
+
+void write_frames(const std::string&, const std::string&, const Particles&, std::span<const Vec3>,
+                  std::span<const Vec3>, std::span<const std::int32_t>, const Pores&) {
+  fail("", "frames", "ParaView output requested", "a build with the observables module");
+}
+
+#endif
+
+}  // namespace drilos::core::observe

@@ -1,0 +1,82 @@
+#pragma once
+// The coupling's one door to the observables module (core/include/drilos/core/observables.hpp,
+// branch `obs`): plain arrays in, numbers out. observe.cpp is the only file that includes
+// observables.hpp, so its types never meet those of dem.hpp / drainage.hpp in one
+// translation unit. Without the observables module (it lands separately), observe.cpp
+// falls back to a brute-force laser line and unclipped porosity, and reports the flow
+// observables as NaN.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace drilos::core::observe {
+
+using Vec3 = Eigen::Vector3d;
+
+struct Particles {
+  std::span<const Vec3> position;         // [m]
+  std::span<const double> radius;         // [m]
+  std::span<const std::int32_t> aggregate;
+  std::span<const std::int32_t> material;
+};
+
+// Pore graph as plain arrays; face bits: bit (2 axis + side), side 0 low, 1 high.
+struct Pores {
+  std::span<const Vec3> centre;             // [m]
+  std::span<const double> volume;           // [m³]
+  std::span<const std::uint8_t> faces;      // face bitmask
+  std::span<const std::int32_t> throat_pore;  // 2 per throat
+  std::span<const double> throat_radius;    // [m]
+  std::span<const double> throat_area;      // [m²]
+  std::span<const std::uint8_t> water;      // 1 = water-filled
+};
+
+struct Settings {
+  int laser_points = 640;
+  bool permeability = true, tortuosity = true, section = true;
+  double section_pixel = 3e-6;  // [m]
+  double section_z = 0.0;       // [m] fixed section height
+  double particle_density = 2640.0;  // [kg m⁻³]
+};
+
+struct Result {
+  double height = 0.0;        // [m] laser-line mean height
+  double porosity = 0.0;      // [-] below the current height
+  double permeability = 0.0;  // [m²] vertical, water-filled network (NaN if off)
+  double tortuosity = 0.0;    // [-] (NaN if off or no path)
+  double section_inter_area = 0.0;  // [m²] (NaN if off)
+};
+
+class Observer {
+ public:
+  Observer();
+  ~Observer();
+  Observer(const Observer&) = delete;
+  Observer& operator=(const Observer&) = delete;
+  // Laser-line mean height of the top surface [m].
+  double height(const Particles& p, const Vec3& box_lo, const Vec3& box_hi, int n_points);
+  Result observe(const Particles& p, const Pores& pores, const Vec3& box_lo, const Vec3& box_hi,
+                 const Settings& s);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Throat classes P1..P4 (counts) of the seed paper's Fig. 6.
+std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius);
+
+// True when the observables module is compiled in.
+bool have_observables();
+
+// ParaView frame of particles and pores (.vtp); throws when the observables module is absent.
+void write_frames(const std::string& particles_path, const std::string& pores_path,
+                  const Particles& p, std::span<const Vec3> displacement,
+                  std::span<const Vec3> force, std::span<const std::int32_t> broken_bonds,
+                  const Pores& pores);
+
+}  // namespace drilos::core::observe

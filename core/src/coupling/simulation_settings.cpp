@@ -1,0 +1,223 @@
+// SimulationSettings from TOML ([drainage], [dem], [materials.*]), validation, and back to
+// TOML text for provenance.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/toml_config.hpp"
+#include "drilos/core/drainage_run.hpp"
+
+namespace drilos::core {
+namespace {
+
+constexpr const char* kFaceNames[6] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
+constexpr const char* kMaterialNames[2] = {"matrix", "coating"};
+
+std::int64_t get_int(const ConfigTable& t, const std::string& key, std::int64_t fallback,
+                     std::int64_t min_value) {
+  const std::int64_t v = t.get<std::int64_t>(key, fallback);
+  if (v < min_value) t.fail(key, std::to_string(v), "an integer ≥ " + std::to_string(min_value));
+  return v;
+}
+
+double get_positive(const ConfigTable& t, const std::string& key, double fallback) {
+  const double v = t.get(key, fallback);
+  if (!(v > 0.0) || !std::isfinite(v)) t.fail(key, std::to_string(v), "a finite number > 0");
+  return v;
+}
+
+void read_material(const ConfigTable& m, MaterialParams& p) {
+  p.young_Pa = get_positive(m, "young", p.young_Pa);
+  p.bond_strength_Pa = get_positive(m, "bond_strength", p.bond_strength_Pa);
+  if (m.has("cohesion")) p.cohesion_Pa = m.get("cohesion", 0.0);
+  p.stiffness_ratio = get_positive(m, "stiffness_ratio", p.stiffness_ratio);
+  p.friction_deg = m.get("friction_deg", p.friction_deg);
+  if (m.has("residual_friction_deg")) p.residual_friction_deg = m.get("residual_friction_deg", 0.0);
+  p.density_kg_m3 = get_positive(m, "density", p.density_kg_m3);
+  p.weibull_shape = get_positive(m, "weibull_shape", p.weibull_shape);
+  p.cohesive = m.get<bool>("cohesive", p.cohesive);
+}
+
+std::int32_t read_face(const ConfigTable& t, const std::string& key, std::int32_t fallback) {
+  const std::string name = t.get<std::string>(key, fallback >= 0 && fallback < 6 ? kFaceNames[fallback] : "");
+  for (std::int32_t f = 0; f < 6; ++f)
+    if (name == kFaceNames[f]) return f;
+  t.fail(key, "'" + name + "'", "one of xmin, xmax, ymin, ymax, zmin, zmax");
+}
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  return s;
+}
+
+}  // namespace
+
+std::int32_t face_from_name(const std::string& name, const std::string& where) {
+  for (std::int32_t f = 0; f < 6; ++f)
+    if (name == kFaceNames[f]) return f;
+  fail("", where, "'" + name + "'", "one of xmin, xmax, ymin, ymax, zmin, zmax");
+}
+
+std::string face_name(std::int32_t face) {
+  return face >= 0 && face < 6 ? kFaceNames[face] : "none";
+}
+
+void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
+  // [drainage]: invasion, equilibrium, bridges, observables, frames
+  const ConfigTable d = doc.table("drainage");
+  s.drainage.surface_tension = get_positive(d, "surface_tension", s.drainage.surface_tension);
+  if (d.has("pc_steps") && (d.has("pc_first") || d.has("pc_last") || d.has("pc_step")))
+    d.fail("pc_steps", "both pc_steps and pc_first/pc_last/pc_step",
+           "either an explicit list or a range");
+  if (d.has("pc_steps")) {
+    s.drainage.pc_steps = d.require<std::vector<double>>("pc_steps");
+  } else if (d.has("pc_first") || d.has("pc_last") || d.has("pc_step")) {
+    const double first = get_positive(d, "pc_first", 50.0);
+    const double last = get_positive(d, "pc_last", 10000.0);
+    const double step = get_positive(d, "pc_step", 50.0);
+    if (last < first) d.fail("pc_last", fmt(last), "pc_last ≥ pc_first = " + fmt(first));
+    s.drainage.pc_steps = DrainageSettings::default_pc_steps(first, last, step);
+  }
+  s.drainage.air_face = read_face(d, "air_face", s.drainage.air_face);
+  s.drainage.water_face = read_face(d, "water_face", s.drainage.water_face);
+  s.drainage.boundary_pores_in_saturation =
+      d.get<bool>("boundary_pores_in_saturation", s.drainage.boundary_pores_in_saturation);
+  s.equilibrium_tolerance = d.get("equilibrium_tolerance", s.equilibrium_tolerance);
+  if (!(s.equilibrium_tolerance >= 0.0))
+    d.fail("equilibrium_tolerance", fmt(s.equilibrium_tolerance), "a number ≥ 0");
+  s.equilibrium_check_interval = get_int(d, "equilibrium_check_interval", s.equilibrium_check_interval, 1);
+  s.equilibrium_max_steps = get_int(d, "equilibrium_max_steps", s.equilibrium_max_steps, 0);
+  s.equilibrium_min_steps = get_int(d, "equilibrium_min_steps", s.equilibrium_min_steps, 0);
+  s.rigid = d.get<bool>("rigid", s.rigid);
+  s.retriangulate = d.get<bool>("retriangulate", s.retriangulate);
+  s.bridges = d.get<bool>("bridges", s.bridges);
+  const std::string law = d.get<std::string>(
+      "bridge_law", s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young");
+  if (law == "laplace_young") s.bridge_law = BridgeLaw::laplace_young;
+  else if (law == "toroidal") s.bridge_law = BridgeLaw::toroidal;
+  else d.fail("bridge_law", "'" + law + "'", "'laplace_young' or 'toroidal'");
+  s.laser_points = static_cast<int>(get_int(d, "laser_points", s.laser_points, 1));
+  s.permeability = d.get<bool>("permeability", s.permeability);
+  s.tortuosity = d.get<bool>("tortuosity", s.tortuosity);
+  s.section = d.get<bool>("section", s.section);
+  s.section_pixel_m = get_positive(d, "section_pixel", s.section_pixel_m);
+  if (d.has("frames")) {
+    s.frames.clear();
+    for (const double f : d.require<std::vector<double>>("frames")) {
+      if (f < 0 || f != std::floor(f)) d.fail("frames", fmt(f), "pressure-step indices (integers ≥ 0)");
+      s.frames.push_back(static_cast<std::int64_t>(f));
+    }
+  }
+  s.frame_every = get_int(d, "frame_every", s.frame_every, 0);
+
+  // [dem]: engine numerics
+  const ConfigTable e = doc.table("dem");
+  s.dem.local_damping = e.get("local_damping", s.dem.local_damping);
+  s.dem.dt_safety = get_positive(e, "dt_safety", s.dem.dt_safety);
+  s.dem.fixed_dt_s = e.get("fixed_dt", s.dem.fixed_dt_s);
+  s.dem.density_scaling = get_positive(e, "density_scaling", s.dem.density_scaling);
+  s.dem.rebond = e.get<bool>("rebond", s.dem.rebond);
+  s.dem.n_threads = static_cast<int>(get_int(e, "threads", s.dem.n_threads, 0));
+  s.dem.verlet_skin_ratio = get_positive(e, "verlet_skin_ratio", s.dem.verlet_skin_ratio);
+
+  // [materials.matrix], [materials.coating]: micro parameters (drilos-calibrate writes these)
+  const ConfigTable m = doc.table("materials");
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (s.materials.size() <= k) s.materials.push_back(MaterialParams{});
+    read_material(m.sub(kMaterialNames[k]), s.materials[k]);
+  }
+}
+
+SimulationSettings load_simulation_settings(const std::filesystem::path& path) {
+  ConfigFile doc = ConfigFile::load(path);
+  SimulationSettings s;
+  read_simulation_settings(doc, s);
+  doc.finish();
+  validate(s);
+  return s;
+}
+
+void validate(const SimulationSettings& s) {
+  validate(s.drainage);  // γ, faces, pc list (the drainage module names the field)
+  const auto bad = [](const std::string& key, const std::string& found, const std::string& expected) {
+    fail("simulation settings", key, found, expected);
+  };
+  if (!(s.equilibrium_tolerance >= 0.0)) bad("equilibrium_tolerance", fmt(s.equilibrium_tolerance), "≥ 0");
+  if (s.equilibrium_check_interval < 1)
+    bad("equilibrium_check_interval", std::to_string(s.equilibrium_check_interval), "≥ 1");
+  if (s.equilibrium_max_steps < s.equilibrium_min_steps)
+    bad("equilibrium_max_steps", std::to_string(s.equilibrium_max_steps),
+        "≥ equilibrium_min_steps = " + std::to_string(s.equilibrium_min_steps));
+  if (s.materials.size() < 2) bad("materials", std::to_string(s.materials.size()), "matrix and coating");
+  for (std::size_t k = 0; k < s.materials.size(); ++k) {
+    const std::string name = k < 2 ? kMaterialNames[k] : std::to_string(k);
+    if (!(s.materials[k].young_Pa > 0.0) || !std::isfinite(s.materials[k].young_Pa))
+      bad("materials." + name + ".young", fmt(s.materials[k].young_Pa), "a finite stiffness > 0 Pa");
+    if (!(s.materials[k].bond_strength_Pa > 0.0) || !std::isfinite(s.materials[k].bond_strength_Pa))
+      bad("materials." + name + ".bond_strength", fmt(s.materials[k].bond_strength_Pa),
+          "a finite strength > 0 Pa");
+  }
+  if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
+  if (!(s.section_pixel_m > 0.0)) bad("section_pixel", fmt(s.section_pixel_m), "> 0 m");
+  for (const auto f : s.frames)
+    if (f < 0) bad("frames", std::to_string(f), "pressure-step indices ≥ 0");
+}
+
+std::string settings_toml(const SimulationSettings& s) {
+  std::ostringstream o;
+  o << "[drainage]\n";
+  o << "surface_tension = " << fmt(s.drainage.surface_tension) << "\n";
+  o << "pc_steps = [";
+  for (std::size_t k = 0; k < s.drainage.pc_steps.size(); ++k)
+    o << (k ? ", " : "") << fmt(s.drainage.pc_steps[k]);
+  o << "]\n";
+  o << "air_face = \"" << face_name(s.drainage.air_face) << "\"\n";
+  o << "water_face = \"" << face_name(s.drainage.water_face) << "\"\n";
+  o << "boundary_pores_in_saturation = " << (s.drainage.boundary_pores_in_saturation ? "true" : "false") << "\n";
+  o << "equilibrium_tolerance = " << fmt(s.equilibrium_tolerance) << "\n";
+  o << "equilibrium_check_interval = " << s.equilibrium_check_interval << "\n";
+  o << "equilibrium_max_steps = " << s.equilibrium_max_steps << "\n";
+  o << "equilibrium_min_steps = " << s.equilibrium_min_steps << "\n";
+  o << "rigid = " << (s.rigid ? "true" : "false") << "\n";
+  o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";
+  o << "bridges = " << (s.bridges ? "true" : "false") << "\n";
+  o << "bridge_law = \"" << (s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young") << "\"\n";
+  o << "laser_points = " << s.laser_points << "\n";
+  o << "permeability = " << (s.permeability ? "true" : "false") << "\n";
+  o << "tortuosity = " << (s.tortuosity ? "true" : "false") << "\n";
+  o << "section = " << (s.section ? "true" : "false") << "\n";
+  o << "section_pixel = " << fmt(s.section_pixel_m) << "\n";
+  o << "frames = [";
+  for (std::size_t k = 0; k < s.frames.size(); ++k) o << (k ? ", " : "") << s.frames[k];
+  o << "]\n";
+  o << "frame_every = " << s.frame_every << "\n\n";
+  o << "[dem]\n";
+  o << "local_damping = " << fmt(s.dem.local_damping) << "\n";
+  o << "dt_safety = " << fmt(s.dem.dt_safety) << "\n";
+  o << "fixed_dt = " << fmt(s.dem.fixed_dt_s) << "\n";
+  o << "density_scaling = " << fmt(s.dem.density_scaling) << "\n";
+  o << "rebond = " << (s.dem.rebond ? "true" : "false") << "\n";
+  o << "threads = " << s.dem.n_threads << "\n";
+  o << "verlet_skin_ratio = " << fmt(s.dem.verlet_skin_ratio) << "\n";
+  for (std::size_t k = 0; k < 2 && k < s.materials.size(); ++k) {
+    const MaterialParams& p = s.materials[k];
+    o << "\n[materials." << kMaterialNames[k] << "]\n";
+    o << "young = " << fmt(p.young_Pa) << "\n";
+    o << "bond_strength = " << fmt(p.bond_strength_Pa) << "\n";
+    if (p.cohesion_Pa) o << "cohesion = " << fmt(*p.cohesion_Pa) << "\n";
+    o << "stiffness_ratio = " << fmt(p.stiffness_ratio) << "\n";
+    o << "friction_deg = " << fmt(p.friction_deg) << "\n";
+    if (p.residual_friction_deg) o << "residual_friction_deg = " << fmt(*p.residual_friction_deg) << "\n";
+    o << "density = " << fmt(p.density_kg_m3) << "\n";
+    o << "weibull_shape = " << fmt(p.weibull_shape) << "\n";
+    o << "cohesive = " << (p.cohesive ? "true" : "false") << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace drilos::core
