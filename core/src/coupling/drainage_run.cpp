@@ -83,8 +83,7 @@ observe::Pores pores_view(const PoreNetwork& net, const std::vector<std::uint8_t
   p.centre = net.pore_centre;
   p.volume = net.pore_volume;
   p.faces = net.pore_faces;
-  p.throat_pore = std::span<const std::int32_t>(
-      net.throat_pores.empty() ? nullptr : net.throat_pores.data()->data(), 2 * net.throat_pores.size());
+  p.throat_pores = net.throat_pores;
   p.throat_radius = net.throat_radius;
   p.throat_area = net.throat_area;
   p.water = phase;  // kWater = 1, kAir = 0

@@ -38,12 +38,12 @@ double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int 
 }
 
 namespace {
-core::PoreGraph graph_view(const Pores& pores) {
-  core::PoreGraph g;
+FlowGraph graph_view(const Pores& pores) {
+  FlowGraph g;
   g.pore_centre = pores.centre;
   g.pore_volume = pores.volume;
   g.pore_faces = pores.faces;
-  g.throat_pore = pores.throat_pore;
+  g.throat_pores = pores.throat_pores;
   g.throat_radius = pores.throat_radius;
   g.throat_area = pores.throat_area;
   return g;
@@ -58,7 +58,7 @@ Result Observer::observe(const Particles& p, const Pores& pores, const Vec3& lo,
   Vec3 top = hi;
   top.z() = r.height;
   r.porosity = porosity_in_box(p.position, p.radius, lo, top, s.particle_density).porosity;
-  const core::PoreGraph g = graph_view(pores);
+  const FlowGraph g = graph_view(pores);
   // Vertical permeability of the water-filled network (Poiseuille throats)
   r.permeability = kNaN;
   if (s.permeability) {

@@ -29,7 +29,7 @@ struct Pores {
   std::span<const Vec3> centre;             // [m]
   std::span<const double> volume;           // [m³]
   std::span<const std::uint8_t> faces;      // face bitmask
-  std::span<const std::int32_t> throat_pore;  // 2 per throat
+  std::span<const std::array<std::int32_t, 2>> throat_pores;  // the two pores of each throat
   std::span<const double> throat_radius;    // [m]
   std::span<const double> throat_area;      // [m²]
   std::span<const std::uint8_t> water;      // 1 = water-filled

@@ -1,0 +1,180 @@
+// drilos-simulate: packing + micro parameters + options → run.h5, curve.csv (and a
+// checkpoint for --resume). Settings come, in this order, from the defaults, --config (a
+// TOML with [drainage], [dem], [materials.*]), --micro (a TOML with [materials.*], e.g.
+// written by drilos-calibrate), then the command-line flags.
+#include <cstdio>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/toml_config.hpp"
+#include "drilos/core/drainage_run.hpp"
+#include "drilos/core/packing_input.hpp"
+
+namespace {
+
+std::vector<double> parse_list(const std::string& text, const std::string& flag) {
+  std::vector<double> v;
+  std::string s = text;
+  for (char& c : s)
+    if (c == ',' || c == ';') c = ' ';
+  std::istringstream in(s);
+  std::string tok;
+  while (in >> tok) {
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0')
+      drilos::fail("command line", flag, "'" + tok + "'", "a comma-separated list of numbers");
+    v.push_back(x);
+  }
+  return v;
+}
+
+int run(int argc, char** argv) {
+  using namespace drilos;
+  using namespace drilos::core;
+  CLI::App app{"drilos-simulate: coupled DEM-2PFV drainage of a packing (or --rigid invasion only)"};
+  std::string packing_path, box_text, config_path, micro_path, out_dir = "run", pc_list;
+  std::optional<double> young, bond, coat_young, coat_bond, gamma, pc_first, pc_last, pc_step,
+      tolerance;
+  std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every;
+  std::optional<std::string> air_face, water_face, bridge_law, frames;
+  bool rigid = false, resume = false, no_bridges = false, no_retri = false, no_perm = false,
+       no_tort = false, no_section = false, quiet = false;
+  app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
+      ->required();
+  app.add_option("--box", box_text, "box of a text packing: x0,y0,z0,x1,y1,z1 [m] (default: bounding box)");
+  app.add_option("--config", config_path, "TOML with [drainage], [dem], [materials.matrix|coating]");
+  app.add_option("--micro", micro_path, "TOML with [materials.matrix|coating] young, bond_strength");
+  app.add_option("--young", young, "matrix particle stiffness E [Pa]");
+  app.add_option("--bond-strength", bond, "matrix bond strength σt [Pa]");
+  app.add_option("--coating-young", coat_young, "coating particle stiffness E [Pa]");
+  app.add_option("--coating-bond-strength", coat_bond, "coating bond strength σt [Pa]");
+  app.add_option("--gamma", gamma, "surface tension γ [N/m] (0.0728)");
+  app.add_option("--pc-first", pc_first, "first capillary pressure [Pa] (50)");
+  app.add_option("--pc-last", pc_last, "last capillary pressure [Pa] (10000)");
+  app.add_option("--pc-step", pc_step, "capillary pressure step [Pa] (50)");
+  app.add_option("--pc-list", pc_list, "explicit capillary pressures [Pa], comma-separated, increasing");
+  app.add_option("--air-face", air_face, "air reservoir face: xmin..zmax (zmax)");
+  app.add_option("--water-face", water_face, "water reservoir face: xmin..zmax (zmin)");
+  app.add_option("--tolerance", tolerance, "unbalanced-force ratio of equilibrium (0.01)");
+  app.add_option("--max-steps", max_steps, "DEM step cap per pressure step (100000)");
+  app.add_option("--min-steps", min_steps, "DEM steps always taken per pressure step (0)");
+  app.add_option("--check-interval", check_interval, "DEM steps between equilibrium checks (100)");
+  app.add_option("--threads", threads, "OpenMP threads of the DEM (0: all)");
+  app.add_option("--bridge-law", bridge_law, "laplace_young (default) or toroidal");
+  app.add_option("--frames", frames, "pressure-step indices of ParaView frames, comma-separated");
+  app.add_option("--frame-every", frame_every, "a ParaView frame every n pressure steps");
+  app.add_option("--out", out_dir, "output folder (run.h5, curve.csv, checkpoint.h5, frames/)");
+  app.add_flag("--rigid", rigid, "particles fixed: pure invasion pc-Sw curve");
+  app.add_flag("--resume", resume, "continue an interrupted run from <out>/checkpoint.h5");
+  app.add_flag("--no-bridges", no_bridges, "no pendular bridges");
+  app.add_flag("--no-retriangulate", no_retri, "keep the initial pore network (YADE-like)");
+  app.add_flag("--no-permeability", no_perm, "skip the permeability observable");
+  app.add_flag("--no-tortuosity", no_tort, "skip the tortuosity observable");
+  app.add_flag("--no-section", no_section, "skip the section-area observable");
+  app.add_flag("--quiet", quiet, "no progress lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+
+  // Settings: defaults ← --config ← --micro ← flags
+  SimulationSettings s;
+  if (!config_path.empty()) {
+    ConfigFile doc = ConfigFile::load(config_path);
+    read_simulation_settings(doc, s);
+    doc.finish();
+  }
+  if (!micro_path.empty()) {
+    ConfigFile doc = ConfigFile::load(micro_path);
+    read_simulation_settings(doc, s);
+    doc.finish();
+  }
+  if (young) s.materials[kMatrix].young_Pa = *young;
+  if (bond) s.materials[kMatrix].bond_strength_Pa = *bond;
+  if (coat_young) s.materials[kCoating].young_Pa = *coat_young;
+  if (coat_bond) s.materials[kCoating].bond_strength_Pa = *coat_bond;
+  if (gamma) s.drainage.surface_tension = *gamma;
+  if (!pc_list.empty()) {
+    if (pc_first || pc_last || pc_step)
+      fail("command line", "--pc-list", "with --pc-first/--pc-last/--pc-step", "one or the other");
+    s.drainage.pc_steps = parse_list(pc_list, "--pc-list");
+  } else if (pc_first || pc_last || pc_step) {
+    const double first = pc_first.value_or(50.0), last = pc_last.value_or(10000.0),
+                 step = pc_step.value_or(50.0);
+    if (!(step > 0.0)) fail("command line", "--pc-step", std::to_string(step), "a step > 0 Pa");
+    if (last < first)
+      fail("command line", "--pc-last", std::to_string(last), "≥ --pc-first = " + std::to_string(first));
+    s.drainage.pc_steps = DrainageSettings::default_pc_steps(first, last, step);
+  }
+  if (air_face) s.drainage.air_face = face_from_name(*air_face, "--air-face");
+  if (water_face) s.drainage.water_face = face_from_name(*water_face, "--water-face");
+  if (tolerance) s.equilibrium_tolerance = *tolerance;
+  if (max_steps) s.equilibrium_max_steps = *max_steps;
+  if (min_steps) s.equilibrium_min_steps = *min_steps;
+  if (check_interval) s.equilibrium_check_interval = *check_interval;
+  if (threads) s.dem.n_threads = static_cast<int>(*threads);
+  if (bridge_law) {
+    if (*bridge_law == "laplace_young") s.bridge_law = BridgeLaw::laplace_young;
+    else if (*bridge_law == "toroidal") s.bridge_law = BridgeLaw::toroidal;
+    else fail("command line", "--bridge-law", "'" + *bridge_law + "'", "laplace_young or toroidal");
+  }
+  if (frames) {
+    s.frames.clear();
+    for (const double f : parse_list(*frames, "--frames")) {
+      if (f < 0) fail("command line", "--frames", std::to_string(f), "step indices ≥ 0");
+      s.frames.push_back(static_cast<std::int64_t>(f));
+    }
+  }
+  if (frame_every) s.frame_every = *frame_every;
+  if (rigid) s.rigid = true;
+  if (no_bridges) s.bridges = false;
+  if (no_retri) s.retriangulate = false;
+  if (no_perm) s.permeability = false;
+  if (no_tort) s.tortuosity = false;
+  if (no_section) s.section = false;
+  validate(s);
+
+  // Packing
+  std::optional<std::pair<Vec3, Vec3>> box;
+  if (!box_text.empty()) {
+    const auto b = parse_list(box_text, "--box");
+    if (b.size() != 6) fail("command line", "--box", std::to_string(b.size()) + " numbers", "6: x0,y0,z0,x1,y1,z1");
+    box = std::make_pair(Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5]));
+  }
+  const Packing packing = load_packing(packing_path, box);
+
+  RunOptions o;
+  o.out_dir = out_dir;
+  o.resume = resume;
+  o.packing_source = packing_path;
+  o.packing_hash = file_hash(packing_path);
+  o.quiet = quiet;
+  const RunResult r = run_drainage(packing, s, o);
+  if (!quiet && !r.steps.empty()) {
+    const StepRecord& last = r.steps.back();
+    std::fprintf(stderr, "done: %zu steps, final Sw %.4f, strain %.4e -> %s/run.h5, %s/curve.csv\n",
+                 r.steps.size(), last.saturation, last.strain, out_dir.c_str(), out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
