@@ -235,6 +235,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
   // Scratch reused across steps
   std::vector<Vec3> fluid;
   std::vector<std::array<std::int32_t, 2>> edges;
+  std::vector<std::uint8_t> phase_before, trapped_before, phase_invaded;  // for on_step
   const auto n_steps = static_cast<std::int64_t>(s.drainage.pc_steps.size());
   std::int64_t done_here = 0;
 
@@ -262,9 +263,14 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     t_network_first = 0.0;
 
     // 1. Invasion with trapping at this pc
+    if (options.on_step) {
+      phase_before = ds.phase;
+      trapped_before = ds.trapped;
+    }
     auto t0 = Clock::now();
     const InvasionReport inv = invade(net, ds, r.pc, s.drainage);
     r.t_invasion = seconds_since(t0);
+    if (options.on_step) phase_invaded = ds.phase;
     r.n_invaded = inv.n_invaded;
     r.breakthrough = inv.breakthrough;
 
@@ -345,6 +351,9 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     r.t_observe = seconds_since(t0);
     records.push_back(r);
     ++done_here;
+    if (options.on_step)
+      options.on_step(StepView{records.back(), net, ds, positions(), phase_before, trapped_before,
+                               phase_invaded});
 
     // 6. Outputs and checkpoint, atomically, after every step
     if (files) {

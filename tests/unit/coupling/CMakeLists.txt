@@ -1,5 +1,5 @@
 # Unit tests of core/coupling
 drilos_add_test(NAME test_coupling
-  SOURCES bridge_test.cpp
+  SOURCES bridge_test.cpp simulation_settings_test.cpp drainage_run_test.cpp
   LIBS drilos::core
-  TIMEOUT 120)
+  TIMEOUT 300)

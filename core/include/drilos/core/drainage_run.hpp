@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,18 @@ struct StepRecord {
 // Running
 // ---------------------------------------------------------------------------------------
 
+// What a step hook sees (tests, tools): the record, the network and drainage state after the
+// step, and the phases of the network the invasion ran on, before and after the invasion.
+struct StepView {
+  const StepRecord& record;
+  const PoreNetwork& network;          // after re-triangulation
+  const DrainageState& drainage;       // after transfer to `network`
+  const std::vector<Vec3>& position;   // [m] particle centres after equilibrium
+  const std::vector<std::uint8_t>& phase_before;    // on the invaded network, before invade
+  const std::vector<std::uint8_t>& trapped_before;  // idem
+  const std::vector<std::uint8_t>& phase_invaded;   // idem, right after invade
+};
+
 struct RunOptions {
   std::filesystem::path out_dir;     // where run.h5, curve.csv, checkpoint.h5 go ("" = no files)
   bool resume = false;               // continue from out_dir/checkpoint.h5
@@ -124,6 +137,7 @@ struct RunOptions {
   std::string packing_source;        // provenance: file name
   std::string packing_hash;          // provenance: hash of the packing file
   bool quiet = true;                 // progress lines on stderr when false
+  std::function<void(const StepView&)> on_step;  // called after every finished step
 };
 
 struct RunResult {

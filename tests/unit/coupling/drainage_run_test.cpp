@@ -1,0 +1,371 @@
+// The coupled DEM–2PFV drainage loop and its rigid (invasion-only) mode on small seeded
+// packings: monotone saturation, trapping, shrinkage, force balance, determinism, resume.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+#include <string>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/h5.hpp"
+#include "drilos/core/drainage_run.hpp"
+#include "test_scene.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace drilos::core;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("drilos_coupling_" + name + "_" +
+                                                  std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+Packing small_packing(std::uint64_t seed = 7) {
+  drilos::test::SceneSettings sc;
+  sc.cells_x = 4;
+  sc.cells_y = 4;
+  sc.cells_z = 3;
+  sc.seed = seed;
+  return drilos::test::fcc_packing(sc);
+}
+
+SimulationSettings coupled_settings() {
+  SimulationSettings s;
+  s.drainage.pc_steps = DrainageSettings::default_pc_steps(1000.0, 10000.0, 750.0);
+  s.equilibrium_check_interval = 200;
+  s.equilibrium_max_steps = 4000;
+  s.section = false;  // pixel rasterisation is not what these tests check
+  s.materials[kMatrix].young_Pa = 6.7e6;
+  s.materials[kMatrix].bond_strength_Pa = 870.0;
+  return s;
+}
+
+// Fields that must match between two runs of the same problem (wall times excluded).
+void expect_same_records(const std::vector<StepRecord>& a, const std::vector<StepRecord>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].pc, b[k].pc) << k;
+    EXPECT_EQ(a[k].saturation, b[k].saturation) << k;
+    EXPECT_EQ(a[k].strain, b[k].strain) << k;
+    EXPECT_EQ(a[k].porosity, b[k].porosity) << k;
+    EXPECT_EQ(a[k].cracks_cum, b[k].cracks_cum) << k;
+    EXPECT_EQ(a[k].equilibrium_steps, b[k].equilibrium_steps) << k;
+    EXPECT_EQ(a[k].n_bridges, b[k].n_bridges) << k;
+    EXPECT_EQ(a[k].fluid_force, b[k].fluid_force) << k;
+    EXPECT_EQ(a[k].time_s, b[k].time_s) << k;
+  }
+}
+
+// Counts trapped water pores that drained during an invasion (must stay 0).
+struct TrapWatch {
+  std::int64_t violations = 0, trapped_seen = 0;
+  void operator()(const StepView& v) {
+    for (std::size_t p = 0; p < v.phase_before.size(); ++p) {
+      if (v.phase_before[p] != kWater || !v.trapped_before[p]) continue;
+      ++trapped_seen;
+      if (v.phase_invaded[p] != kWater) ++violations;
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// Rigid mode
+// ---------------------------------------------------------------------------------------
+
+class RigidDrainage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    packing_ = new Packing(small_packing());
+    settings_ = new SimulationSettings();
+    settings_->rigid = true;
+    settings_->section = false;
+    settings_->drainage.pc_steps = DrainageSettings::default_pc_steps(250.0, 12000.0, 250.0);
+    RunOptions o;
+    watch_ = new TrapWatch();
+    o.on_step = [](const StepView& v) { (*watch_)(v); };
+    result_ = new RunResult(run_drainage(*packing_, *settings_, o));
+  }
+  static void TearDownTestSuite() {
+    delete packing_;
+    delete settings_;
+    delete result_;
+    delete watch_;
+  }
+  static Packing* packing_;
+  static SimulationSettings* settings_;
+  static RunResult* result_;
+  static TrapWatch* watch_;
+};
+Packing* RigidDrainage::packing_ = nullptr;
+SimulationSettings* RigidDrainage::settings_ = nullptr;
+RunResult* RigidDrainage::result_ = nullptr;
+TrapWatch* RigidDrainage::watch_ = nullptr;
+
+TEST_F(RigidDrainage, SaturationNeverIncreasesWithPc) {
+  const auto& st = result_->steps;
+  ASSERT_EQ(st.size(), settings_->drainage.pc_steps.size());
+  EXPECT_GT(st.front().saturation, 0.99);  // 250 Pa drains nothing between 0.1 mm spheres
+  EXPECT_LT(st.back().saturation, 0.8);    // 12 kPa exceeds the lattice's entry pressures
+  for (std::size_t k = 1; k < st.size(); ++k)
+    EXPECT_LE(st[k].saturation, st[k - 1].saturation) << "step " << k;
+}
+
+TEST_F(RigidDrainage, TrappedWaterNeverDrains) {
+  EXPECT_EQ(watch_->violations, 0);
+}
+
+TEST_F(RigidDrainage, ParticlesDoNotMove) {
+  for (std::size_t i = 0; i < packing_->size(); ++i)
+    EXPECT_EQ(result_->final_position[i], packing_->position[i]);
+  for (const auto& r : result_->steps) EXPECT_EQ(r.strain, 0.0);
+}
+
+TEST_F(RigidDrainage, IsDeterministic) {
+  const RunResult again = run_drainage(*packing_, *settings_);
+  EXPECT_EQ(again.final_hash, result_->final_hash);
+  expect_same_records(again.steps, result_->steps);
+}
+
+// No air–water interface exists before the first invasion: the first step with drained
+// pores is the first with a positive meniscus-driven net force or bridges.
+TEST_F(RigidDrainage, BridgesOnlyAfterDrainage) {
+  for (const auto& r : result_->steps)
+    if (r.saturation > 0.999999) {
+      EXPECT_EQ(r.n_bridges, 0) << "pc " << r.pc;
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Bridges on the network
+// ---------------------------------------------------------------------------------------
+
+TEST(PendularBridges, DryEdgesAreExactlyTheEdgesWhosePoresAllHoldAir) {
+  const Packing p = small_packing(3);
+  const PoreNetwork net = build_pore_network(p.position, p.radius, p.box_lo, p.box_hi);
+  // Half the pores air, chosen by a fixed pattern
+  std::vector<std::uint8_t> phase(static_cast<std::size_t>(net.n_pores()), kWater);
+  for (std::size_t q = 0; q < phase.size(); ++q)
+    if (net.pore_centre[q].z() > 0.4 * p.box_hi.z()) phase[q] = kAir;
+  std::vector<std::array<std::int32_t, 2>> edges;
+  dry_edges(net, phase, edges);
+  ASSERT_FALSE(edges.empty());
+  // Brute force: for every particle pair of every pore, dry iff no pore holding both is water
+  std::map<std::pair<int, int>, bool> wet;
+  for (std::size_t q = 0; q < phase.size(); ++q) {
+    const auto& v = net.pore_vertex[q];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        if (v[a] < 0 || v[b] < 0) continue;
+        const auto key = std::make_pair(std::min(v[a], v[b]), std::max(v[a], v[b]));
+        wet[key] = wet[key] || phase[q] == kWater;
+      }
+  }
+  std::size_t n_dry = 0;
+  for (const auto& [k, w] : wet) n_dry += w ? 0 : 1;
+  EXPECT_EQ(edges.size(), n_dry);
+  for (const auto& e : edges) {
+    ASSERT_LT(e[0], e[1]);
+    EXPECT_FALSE(wet.at({e[0], e[1]}));
+  }
+}
+
+TEST(PendularBridges, ForcesAreEqualOppositeAndAttractive) {
+  std::vector<Vec3> pos = {Vec3(0, 0, 0), Vec3(2.01e-4, 0, 0), Vec3(0, 2.0e-4, 0)};
+  std::vector<double> rad = {1e-4, 1e-4, 1e-4};
+  std::vector<std::array<std::int32_t, 2>> edges = {{0, 1}, {0, 2}};
+  std::vector<Vec3> f(3, Vec3::Zero());
+  const BridgeSummary s = add_bridge_forces(edges, pos, rad, 3000.0, 0.0728, BridgeLaw::laplace_young, f);
+  EXPECT_EQ(s.n_bridges, 2);
+  EXPECT_LT((f[0] + f[1] + f[2]).norm(), 1e-18);
+  EXPECT_GT(f[0].x(), 0.0);  // pulled towards sphere 1
+  EXPECT_LT(f[1].x(), 0.0);
+  EXPECT_GT(f[0].y(), 0.0);  // and towards sphere 2
+  // At contact the force is close to 2π γ R* (R* = R): within the small-bridge deficit
+  EXPECT_NEAR(-f[2].y(), 2.0 * std::numbers::pi * 0.0728 * 1e-4, 0.15 * 2.0 * std::numbers::pi * 0.0728 * 1e-4);
+  // Beyond rupture nothing
+  std::vector<Vec3> far = {Vec3(0, 0, 0), Vec3(3e-4, 0, 0)};
+  std::vector<Vec3> g(2, Vec3::Zero());
+  EXPECT_EQ(add_bridge_forces({{0, 1}}, far, {1e-4, 1e-4}, 3000.0, 0.0728, BridgeLaw::laplace_young, g).n_bridges, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Coupled mode
+// ---------------------------------------------------------------------------------------
+
+class CoupledDrainage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    packing_ = new Packing(small_packing());
+    settings_ = new SimulationSettings(coupled_settings());
+    watch_ = new TrapWatch();
+    dir_ = new fs::path(temp_dir("coupled_full"));
+    RunOptions o;
+    o.out_dir = *dir_;
+    o.packing_hash = "test";
+    o.on_step = [](const StepView& v) { (*watch_)(v); };
+    result_ = new RunResult(run_drainage(*packing_, *settings_, o));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete packing_;
+    delete settings_;
+    delete result_;
+    delete watch_;
+    delete dir_;
+  }
+  static Packing* packing_;
+  static SimulationSettings* settings_;
+  static RunResult* result_;
+  static TrapWatch* watch_;
+  static fs::path* dir_;
+};
+Packing* CoupledDrainage::packing_ = nullptr;
+SimulationSettings* CoupledDrainage::settings_ = nullptr;
+RunResult* CoupledDrainage::result_ = nullptr;
+TrapWatch* CoupledDrainage::watch_ = nullptr;
+fs::path* CoupledDrainage::dir_ = nullptr;
+
+TEST_F(CoupledDrainage, SampleShrinksAsSuctionRises) {
+  const auto& st = result_->steps;
+  ASSERT_EQ(st.size(), settings_->drainage.pc_steps.size());
+  for (const auto& r : st) EXPECT_GE(r.strain, -1e-6) << "pc " << r.pc;
+  const std::size_t third = st.size() / 3;
+  double first = 0.0, last = 0.0;
+  for (std::size_t k = 0; k < third; ++k) {
+    first += st[k].strain / static_cast<double>(third);
+    last += st[st.size() - 1 - k].strain / static_cast<double>(third);
+  }
+  EXPECT_GT(last, first);
+  EXPECT_GT(st.back().strain, 0.0);
+  EXPECT_LT(st.back().saturation, st.front().saturation);
+}
+
+// At equilibrium the fluid and bridge forces on the particles are carried by the walls:
+// Σ F_ext + Σ wall reactions ≈ 0 (contact forces between particles cancel pairwise).
+TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
+  int checked = 0;
+  for (const auto& r : result_->steps) {
+    if (!r.converged) continue;
+    Vec3 reaction = Vec3::Zero();
+    double scale = 0.0;
+    for (int w = 0; w < 6; ++w) {
+      const double sign = w % 2 == 0 ? 1.0 : -1.0;  // min walls push towards +axis
+      reaction[w / 2] += sign * r.wall_force[static_cast<std::size_t>(w)];
+      scale += r.wall_force[static_cast<std::size_t>(w)];
+    }
+    if (r.fluid_force.norm() < 1e-12) continue;
+    EXPECT_LT((r.fluid_force + reaction).norm(), 0.05 * std::max(scale, r.fluid_force.norm()))
+        << "pc " << r.pc << " fluid " << r.fluid_force.transpose() << " walls " << reaction.transpose();
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST_F(CoupledDrainage, TrappedWaterNeverDrains) { EXPECT_EQ(watch_->violations, 0); }
+
+TEST_F(CoupledDrainage, IsDeterministic) {
+  const RunResult again = run_drainage(*packing_, *settings_);
+  EXPECT_EQ(again.final_hash, result_->final_hash);
+  expect_same_records(again.steps, result_->steps);
+}
+
+TEST_F(CoupledDrainage, ThreadCountDoesNotChangeTheResult) {
+  SimulationSettings one = *settings_;
+  one.dem.n_threads = 1;
+  const RunResult r1 = run_drainage(*packing_, one);
+  EXPECT_EQ(r1.final_hash, result_->final_hash);
+}
+
+// Interrupted after 3 steps, resumed from the checkpoint: the same run as without the
+// interruption, and the files of the interrupted run already hold the finished steps.
+TEST_F(CoupledDrainage, SaveLoadContinueReproducesTheUninterruptedRun) {
+  const fs::path dir = temp_dir("coupled_resume");
+  RunOptions o;
+  o.out_dir = dir;
+  o.packing_hash = "test";
+  o.stop_after = 3;
+  const RunResult part = run_drainage(*packing_, *settings_, o);
+  ASSERT_EQ(part.steps.size(), 3u);
+  EXPECT_FALSE(part.completed);
+  {
+    const auto f = drilos::h5::File::open(dir / "run.h5");
+    EXPECT_EQ(f.read<double>("steps/pc").size(), 3u);
+    EXPECT_EQ(f.attr_int("/", "completed"), 0);
+  }
+  o.stop_after = -1;
+  o.resume = true;
+  const RunResult rest = run_drainage(*packing_, *settings_, o);
+  EXPECT_TRUE(rest.completed);
+  EXPECT_EQ(rest.final_hash, result_->final_hash);
+  expect_same_records(rest.steps, result_->steps);
+  // A checkpoint of another packing is refused
+  RunOptions other = o;
+  other.packing_hash = "another";
+  EXPECT_THROW(run_drainage(*packing_, *settings_, other), drilos::Error);
+  fs::remove_all(dir);
+}
+
+TEST_F(CoupledDrainage, RunFileHasUnitsAndProvenance) {
+  const auto f = drilos::h5::File::open(*dir_ / "run.h5");
+  EXPECT_EQ(f.attr_string("steps/pc", "unit"), "Pa");
+  EXPECT_EQ(f.attr_string("steps/crack_area_cum", "unit"), "m2");
+  EXPECT_EQ(f.attr_string("/", "packing_hash"), "test");
+  EXPECT_EQ(f.attr_int("/", "completed"), 1);
+  EXPECT_EQ(f.attr_int("/", "seed"), 7);
+  const auto sw = f.read<double>("steps/saturation");
+  ASSERT_EQ(sw.size(), result_->steps.size());
+  EXPECT_EQ(sw.back(), result_->steps.back().saturation);
+  const auto classes = f.read<std::int64_t>("run/throat_class_count");
+  EXPECT_EQ(classes.size(), 4u);
+  EXPECT_GT(std::accumulate(classes.begin(), classes.end(), std::int64_t{0}), 0);
+  // curve.csv: a header naming units, one line per step
+  std::ifstream csv(*dir_ / "curve.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("pc [Pa],saturation [1],strain [1]", 0), 0u) << header;
+  std::size_t lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, result_->steps.size());
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad input
+// ---------------------------------------------------------------------------------------
+
+TEST(RunDrainage, EmptyPackingIsAnError) {
+  Packing p;
+  p.box_hi = Vec3(1e-3, 1e-3, 1e-3);
+  try {
+    const SimulationSettings s;
+    run_drainage(p, s);
+    FAIL() << "no error";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("empty packing"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunDrainage, NonIncreasingPressuresAreAnError) {
+  SimulationSettings s;
+  s.rigid = true;
+  s.drainage.pc_steps = {100.0, 100.0};
+  EXPECT_THROW(run_drainage(small_packing(), s), drilos::Error);
+}
+
+TEST(RunDrainage, NoReservoirFaceIsAnError) {
+  SimulationSettings s;
+  s.rigid = true;
+  s.drainage.air_face = -1;
+  EXPECT_THROW(run_drainage(small_packing(), s), drilos::Error);
+}
+
+}  // namespace

@@ -1,0 +1,121 @@
+// SimulationSettings: strict TOML reading, validation, TOML round trip.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/toml_config.hpp"
+#include "drilos/core/drainage_run.hpp"
+
+namespace {
+
+using drilos::ConfigFile;
+using drilos::core::SimulationSettings;
+
+SimulationSettings parse(const std::string& text) {
+  ConfigFile doc = ConfigFile::parse(text, "test.toml");
+  SimulationSettings s;
+  drilos::core::read_simulation_settings(doc, s);
+  doc.finish();
+  drilos::core::validate(s);
+  return s;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const drilos::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SimulationSettings, DefaultsArePapersPressureSteps) {
+  const SimulationSettings s = parse("");
+  ASSERT_EQ(s.drainage.pc_steps.size(), 200u);  // 50, 100, ..., 10 000 Pa
+  EXPECT_DOUBLE_EQ(s.drainage.pc_steps.front(), 50.0);
+  EXPECT_DOUBLE_EQ(s.drainage.pc_steps.back(), 10000.0);
+  EXPECT_DOUBLE_EQ(s.drainage.surface_tension, 0.0728);
+  EXPECT_DOUBLE_EQ(s.equilibrium_tolerance, 0.01);
+  EXPECT_EQ(s.drainage.air_face, drilos::core::kFaceZmax);
+  EXPECT_EQ(s.drainage.water_face, drilos::core::kFaceZmin);
+}
+
+TEST(SimulationSettings, ReadsSectionsAndMaterials) {
+  const SimulationSettings s = parse(R"(
+[drainage]
+pc_first = 100.0
+pc_last = 1000.0
+pc_step = 100.0
+surface_tension = 0.07
+air_face = "xmax"
+water_face = "xmin"
+equilibrium_tolerance = 0.02
+rigid = true
+bridge_law = "toroidal"
+frames = [0, 5]
+[dem]
+local_damping = 0.2
+threads = 1
+[materials.matrix]
+young = 7.5e6
+bond_strength = 900.0
+[materials.coating]
+young = 1.36e7
+bond_strength = 5e8
+)");
+  EXPECT_EQ(s.drainage.pc_steps.size(), 10u);
+  EXPECT_DOUBLE_EQ(s.drainage.surface_tension, 0.07);
+  EXPECT_EQ(s.drainage.air_face, drilos::core::kFaceXmax);
+  EXPECT_TRUE(s.rigid);
+  EXPECT_EQ(s.bridge_law, drilos::core::BridgeLaw::toroidal);
+  EXPECT_EQ(s.frames.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.dem.local_damping, 0.2);
+  EXPECT_DOUBLE_EQ(s.materials[0].young_Pa, 7.5e6);
+  EXPECT_DOUBLE_EQ(s.materials[1].bond_strength_Pa, 5e8);
+}
+
+TEST(SimulationSettings, UnknownKeyIsAnErrorNamingIt) {
+  const std::string e = error_of("[drainage]\npc_stpe = 50.0\n");
+  EXPECT_NE(e.find("drainage.pc_stpe"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.toml"), std::string::npos) << e;
+}
+
+TEST(SimulationSettings, NonIncreasingPressureListIsAnError) {
+  const std::string e = error_of("[drainage]\npc_steps = [100.0, 300.0, 200.0]\n");
+  EXPECT_FALSE(e.empty());
+  EXPECT_NE(e.find("pc"), std::string::npos) << e;
+}
+
+TEST(SimulationSettings, MissingOrEqualReservoirFacesAreErrors) {
+  EXPECT_NE(error_of("[drainage]\nair_face = \"top\"\n").find("drainage.air_face"), std::string::npos);
+  EXPECT_FALSE(error_of("[drainage]\nair_face = \"zmin\"\nwater_face = \"zmin\"\n").empty());
+}
+
+TEST(SimulationSettings, ListAndRangeTogetherIsAnError) {
+  EXPECT_FALSE(error_of("[drainage]\npc_steps = [1.0]\npc_step = 5.0\n").empty());
+}
+
+TEST(SimulationSettings, NonPositiveStiffnessIsAnError) {
+  EXPECT_NE(error_of("[materials.matrix]\nyoung = -1.0\n").find("materials.matrix.young"),
+            std::string::npos);
+}
+
+TEST(SimulationSettings, TomlTextRoundTrips) {
+  SimulationSettings s;
+  s.drainage.pc_steps = {10.0, 20.5, 40.0};
+  s.drainage.water_face = drilos::core::kFaceYmin;
+  s.equilibrium_max_steps = 1234;
+  s.materials[1].young_Pa = 2.2e7;
+  s.materials[0].cohesion_Pa = 400.0;
+  s.frames = {1, 2};
+  const std::string text = drilos::core::settings_toml(s);
+  const SimulationSettings back = parse(text);
+  EXPECT_EQ(drilos::core::settings_toml(back), text);
+  EXPECT_EQ(back.drainage.pc_steps, s.drainage.pc_steps);
+  EXPECT_EQ(back.equilibrium_max_steps, 1234);
+  ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
+  EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
+}
+
+}  // namespace
