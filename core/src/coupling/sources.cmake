@@ -1,2 +1,11 @@
 # Sources of the coupling module of drilos::core (paths relative to this file's folder).
 list(APPEND DRILOS_CORE_SOURCES)
+
+# --- observables (branch obs): per-pressure-step observables and ParaView output ---
+list(APPEND DRILOS_CORE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/observables_surface.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_flow.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_section.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_stats.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_vtk.cpp)
+# --- end observables ---
