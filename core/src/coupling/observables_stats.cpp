@@ -36,11 +36,13 @@ ThroatDistribution throat_distribution(std::span<const double> throat_radius,
               " m), expected n_bins >= 1 and 0 < r_min < r_max");
   ThroatDistribution d;
   d.n_throats = static_cast<std::int64_t>(throat_radius.size());
-  // Log-spaced edges r_min (r_max / r_min)^(k / n)
+  // Log-spaced edges 10^(log r_min + k (log r_max − log r_min) / n): decades land exactly
+  const double e_lo = std::log10(s.r_min), e_hi = std::log10(s.r_max);
   const double span = std::log(s.r_max / s.r_min);
   d.bin_edges.resize(static_cast<std::size_t>(s.n_bins) + 1);
   for (int k = 0; k <= s.n_bins; ++k)
-    d.bin_edges[static_cast<std::size_t>(k)] = s.r_min * std::exp(span * k / s.n_bins);
+    d.bin_edges[static_cast<std::size_t>(k)] = std::pow(10.0, e_lo + (e_hi - e_lo) * k / s.n_bins);
+  d.bin_edges.front() = s.r_min;
   d.bin_edges.back() = s.r_max;
   d.bin_count.assign(static_cast<std::size_t>(s.n_bins), 0);
   // Classes and bins

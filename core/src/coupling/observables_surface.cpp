@@ -170,16 +170,18 @@ double sphere_volume_in_box(const Vec3& c, double r, const Vec3& lo, const Vec3&
   for (double tx : {x0, x1})
     for (double ty : {y0, y1}) add_radius(std::hypot(tx, ty));
   std::sort(brk.begin(), brk.begin() + nb);
+  constexpr int kPanels = 3;  // sub-panels of 16 Gauss points per piece
   // Each piece with z = a + (b − a)(3s² − 2s³): smooths the (z − z_b)^{3/2} kinks
   double v = 0.0;
   for (int p = 0; p + 1 < nb; ++p) {
     const double a = brk[p], b = brk[p + 1];
     if (b - a <= 0.0) continue;
+    for (int panel = 0; panel < kPanels; ++panel)
     for (int q = 0; q < 8; ++q) {
       for (double sgn : {-1.0, 1.0}) {
-        const double s = 0.5 * (1.0 + sgn * kGlX[q]);
+        const double s = (panel + 0.5 * (1.0 + sgn * kGlX[q])) / kPanels;
         const double z = a + (b - a) * s * s * (3.0 - 2.0 * s);
-        const double jac = (b - a) * 6.0 * s * (1.0 - s) * 0.5;
+        const double jac = (b - a) * 6.0 * s * (1.0 - s) * 0.5 / kPanels;
         const double dz = z - c.z();
         const double rho = std::sqrt(std::max(0.0, r * r - dz * dz));
         v += kGlW[q] * jac * disc_rect_area(rho, x0, x1, y0, y1);

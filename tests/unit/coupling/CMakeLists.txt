@@ -1,1 +1,7 @@
 # Unit tests of core/coupling
+
+# --- observables (branch obs) ---
+drilos_add_test(NAME test_observables
+  SOURCES observables_test.cpp
+  LIBS drilos::core TIMEOUT 120)
+# --- end observables ---

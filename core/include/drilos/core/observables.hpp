@@ -79,7 +79,8 @@ struct PorosityResult {
 
 // Volume of the part of a sphere (centre c, radius r) inside the box [lo, hi] [m³].
 // Sphere crossing no face or one face: exact (cap volume π h² (3r − h) / 3). Sphere crossing
-// two or more faces: Gauss–Legendre quadrature over z of the exact disc ∩ rectangle area,
+// two or more faces: Gauss–Legendre quadrature (3 × 16 points per piece) over z of the exact
+// disc ∩ rectangle area,
 // split at the heights where the disc meets a face or a corner (relative error < 1e-9).
 double sphere_volume_in_box(const Vec3& centre, double r, const Vec3& lo, const Vec3& hi);
 
