@@ -27,14 +27,14 @@ namespace {
 using SpMat = Eigen::SparseMatrix<double>;
 
 // Pore → (neighbour, throat) lists over throats whose two pores are open (CSR, reused)
-void build_adjacency(const PoreGraph& g, std::span<const std::uint8_t> open,
+void build_adjacency(const FlowGraph& g, std::span<const std::uint8_t> open,
                      std::vector<std::int32_t>& start, std::vector<std::int32_t>& adj) {
   const std::size_t n = g.n_pores(), m = g.n_throats();
   auto is_open = [&](std::int32_t i) { return open.empty() || open[static_cast<std::size_t>(i)]; };
   // Degrees, then their prefix sums
   start.assign(n + 1, 0);
   for (std::size_t t = 0; t < m; ++t) {
-    const std::int32_t i = g.throat_pore[2 * t], j = g.throat_pore[2 * t + 1];
+    const std::int32_t i = g.throat_pores[t][0], j = g.throat_pores[t][1];
     if (!is_open(i) || !is_open(j) || i == j) continue;
     ++start[static_cast<std::size_t>(i) + 1];
     ++start[static_cast<std::size_t>(j) + 1];
@@ -48,7 +48,7 @@ void build_adjacency(const PoreGraph& g, std::span<const std::uint8_t> open,
     adj[2 * c + 1] = t;
   };
   for (std::size_t t = 0; t < m; ++t) {
-    const std::int32_t i = g.throat_pore[2 * t], j = g.throat_pore[2 * t + 1];
+    const std::int32_t i = g.throat_pores[t][0], j = g.throat_pores[t][1];
     if (!is_open(i) || !is_open(j) || i == j) continue;
     put(i, j, static_cast<std::int32_t>(t));
     put(j, i, static_cast<std::int32_t>(t));
@@ -62,29 +62,29 @@ void build_adjacency(const PoreGraph& g, std::span<const std::uint8_t> open,
 // ---------------------------------------------------------------------------------------
 // Graph validation
 // ---------------------------------------------------------------------------------------
-void validate(const PoreGraph& g) {
+void validate(const FlowGraph& g) {
   const std::size_t n = g.n_pores(), m = g.n_throats();
   auto sz = [](std::size_t v) { return std::to_string(v); };
-  require(g.pore_faces.size() == n, "PoreGraph: pore_faces has " + sz(g.pore_faces.size()) +
+  require(g.pore_faces.size() == n, "FlowGraph: pore_faces has " + sz(g.pore_faces.size()) +
                                         " entries, expected n_pores = " + sz(n));
   require(g.pore_volume.empty() || g.pore_volume.size() == n,
-          "PoreGraph: pore_volume has " + sz(g.pore_volume.size()) +
+          "FlowGraph: pore_volume has " + sz(g.pore_volume.size()) +
               " entries, expected 0 or n_pores = " + sz(n));
-  require(g.throat_pore.size() == 2 * m, "PoreGraph: throat_pore has " +
-                                             sz(g.throat_pore.size()) +
-                                             " entries, expected 2 n_throats = " + sz(2 * m));
+  require(g.throat_pores.size() == m, "FlowGraph: throat_pores has " +
+                                          sz(g.throat_pores.size()) +
+                                          " entries, expected n_throats = " + sz(m));
   require(g.throat_area.empty() || g.throat_area.size() == m,
-          "PoreGraph: throat_area has " + sz(g.throat_area.size()) +
+          "FlowGraph: throat_area has " + sz(g.throat_area.size()) +
               " entries, expected 0 or n_throats = " + sz(m));
   for (std::size_t k = 0; k < 2 * m; ++k) {
-    const std::int32_t p = g.throat_pore[k];
+    const std::int32_t p = g.throat_pores[k / 2][k % 2];
     if (p < 0 || static_cast<std::size_t>(p) >= n)
-      throw Error("PoreGraph: throat " + sz(k / 2) + " joins pore " + std::to_string(p) +
+      throw Error("FlowGraph: throat " + sz(k / 2) + " joins pore " + std::to_string(p) +
                   ", expected an index in [0, " + sz(n) + ")");
   }
   for (std::size_t t = 0; t < m; ++t)
     if (!(g.throat_radius[t] >= 0.0) || !std::isfinite(g.throat_radius[t]))
-      throw Error("PoreGraph: throat " + sz(t) + " has radius " +
+      throw Error("FlowGraph: throat " + sz(t) + " has radius " +
                   std::to_string(g.throat_radius[t]) + " m, expected a finite value >= 0");
 }
 
@@ -107,7 +107,7 @@ struct PermeabilityWorkspace {
 PermeabilityWorkspaceHandle::PermeabilityWorkspaceHandle() : ws(new PermeabilityWorkspace) {}
 PermeabilityWorkspaceHandle::~PermeabilityWorkspaceHandle() { delete ws; }
 
-AxisFlow directional_permeability(const PoreGraph& g, std::span<const std::uint8_t> open,
+AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8_t> open,
                                   int axis, const Vec3& box_lo, const Vec3& box_hi,
                                   const PermeabilitySettings& s,
                                   PermeabilityWorkspaceHandle& handle) {
@@ -131,8 +131,8 @@ AxisFlow directional_permeability(const PoreGraph& g, std::span<const std::uint8
   // Throat conductances, Hagen–Poiseuille: g = π r⁴ / (8 μ L)  or  A r² / (8 μ L)
   w.conductance.assign(m, 0.0);
   for (std::size_t t = 0; t < m; ++t) {
-    const auto i = static_cast<std::size_t>(g.throat_pore[2 * t]);
-    const auto j = static_cast<std::size_t>(g.throat_pore[2 * t + 1]);
+    const auto i = static_cast<std::size_t>(g.throat_pores[t][0]);
+    const auto j = static_cast<std::size_t>(g.throat_pores[t][1]);
     if (!open[i] || !open[j] || i == j) continue;
     const double len = std::max(s.min_length, (g.pore_centre[i] - g.pore_centre[j]).norm());
     const double r = g.throat_radius[t];
@@ -191,8 +191,8 @@ AxisFlow directional_permeability(const PoreGraph& g, std::span<const std::uint8
   for (std::size_t t = 0; t < m; ++t) {
     const double gt = w.conductance[t];
     if (gt == 0.0) continue;
-    const std::int32_t ui = w.unknown[static_cast<std::size_t>(g.throat_pore[2 * t])];
-    const std::int32_t uj = w.unknown[static_cast<std::size_t>(g.throat_pore[2 * t + 1])];
+    const std::int32_t ui = w.unknown[static_cast<std::size_t>(g.throat_pores[t][0])];
+    const std::int32_t uj = w.unknown[static_cast<std::size_t>(g.throat_pores[t][1])];
     if (ui >= 0) {
       w.triplets.emplace_back(ui, ui, gt);
       if (uj >= 0) w.triplets.emplace_back(ui, uj, -gt);
@@ -241,8 +241,8 @@ AxisFlow directional_permeability(const PoreGraph& g, std::span<const std::uint8
   for (std::size_t t = 0; t < m; ++t) {
     const double gt = w.conductance[t];
     if (gt == 0.0) continue;
-    const std::int32_t ui = w.unknown[static_cast<std::size_t>(g.throat_pore[2 * t])];
-    const std::int32_t uj = w.unknown[static_cast<std::size_t>(g.throat_pore[2 * t + 1])];
+    const std::int32_t ui = w.unknown[static_cast<std::size_t>(g.throat_pores[t][0])];
+    const std::int32_t uj = w.unknown[static_cast<std::size_t>(g.throat_pores[t][1])];
     if ((ui == kInlet) != (uj == kInlet)) {
       const double q = gt * (pressure(ui) - pressure(uj));
       out.inflow += ui == kInlet ? q : -q;
@@ -263,7 +263,7 @@ AxisFlow directional_permeability(const PoreGraph& g, std::span<const std::uint8
 // ---------------------------------------------------------------------------------------
 // Geometric tortuosity
 // ---------------------------------------------------------------------------------------
-TortuosityResult geometric_tortuosity(const PoreGraph& g, std::span<const std::uint8_t> open,
+TortuosityResult geometric_tortuosity(const FlowGraph& g, std::span<const std::uint8_t> open,
                                       int axis, const Vec3& box_lo, const Vec3& box_hi,
                                       TortuosityWorkspace& w) {
   require(axis >= 0 && axis <= 2,

@@ -35,7 +35,6 @@ ThroatDistribution throat_distribution(std::span<const double> throat_radius,
               std::to_string(s.r_min) + " m, " + std::to_string(s.r_max) +
               " m), expected n_bins >= 1 and 0 < r_min < r_max");
   ThroatDistribution d;
-  d.n_throats = static_cast<std::int64_t>(throat_radius.size());
   // Log-spaced edges 10^(log r_min + k (log r_max − log r_min) / n): decades land exactly
   const double e_lo = std::log10(s.r_min), e_hi = std::log10(s.r_max);
   const double span = std::log(s.r_max / s.r_min);
@@ -47,8 +46,13 @@ ThroatDistribution throat_distribution(std::span<const double> throat_radius,
   d.bin_count.assign(static_cast<std::size_t>(s.n_bins), 0);
   // Classes and bins
   for (double r : throat_radius) {
+    if (!(r > 0.0)) {
+      ++d.n_closed;
+      continue;
+    }
+    ++d.n_open;
     ++d.class_count[static_cast<std::size_t>(throat_class(r))];
-    if (!(r >= s.r_min)) {
+    if (r < s.r_min) {
       ++d.underflow;
     } else if (r >= s.r_max) {
       ++d.overflow;
@@ -63,8 +67,8 @@ ThroatDistribution throat_distribution(std::span<const double> throat_radius,
   }
   for (int c = 0; c < 4; ++c)
     d.class_fraction[static_cast<std::size_t>(c)] =
-        d.n_throats > 0 ? static_cast<double>(d.class_count[static_cast<std::size_t>(c)]) /
-                              static_cast<double>(d.n_throats)
+        d.n_open > 0 ? static_cast<double>(d.class_count[static_cast<std::size_t>(c)]) /
+                           static_cast<double>(d.n_open)
                         : 0.0;
   return d;
 }

@@ -23,11 +23,11 @@ namespace {
 
 double sphere_volume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }
 
-// A small pore network owning its arrays; graph() gives the PoreGraph view
+// A small pore network owning its arrays; graph() gives the FlowGraph view
 struct TestNet {
   std::vector<Vec3> centre;
   std::vector<std::uint8_t> faces;
-  std::vector<std::int32_t> throat_pore;
+  std::vector<std::array<std::int32_t, 2>> throat_pores;
   std::vector<double> radius, area;
   int add_pore(const Vec3& c, std::uint8_t f = 0) {
     centre.push_back(c);
@@ -35,14 +35,13 @@ struct TestNet {
     return static_cast<int>(centre.size()) - 1;
   }
   void add_throat(int i, int j, double r) {
-    throat_pore.push_back(i);
-    throat_pore.push_back(j);
+    throat_pores.push_back({i, j});
     radius.push_back(r);
     area.push_back(kPi * r * r);
   }
-  PoreGraph graph() const {
-    return PoreGraph{.pore_centre = centre, .pore_volume = {}, .pore_faces = faces,
-                     .throat_pore = throat_pore, .throat_radius = radius, .throat_area = area};
+  FlowGraph graph() const {
+    return FlowGraph{.pore_centre = centre, .pore_volume = {}, .pore_faces = faces,
+                     .throat_pores = throat_pores, .throat_radius = radius, .throat_area = area};
   }
 };
 
@@ -441,13 +440,13 @@ TEST(Permeability, RandomNetworkConservesMassAndSolversAgree) {
   }
 }
 
-TEST(PoreGraph, BadIndicesAndSizesAreErrors) {
+TEST(FlowGraph, BadIndicesAndSizesAreErrors) {
   TestNet net;
   net.add_pore(Vec3::Zero());
   net.add_pore(Vec3::Ones());
   net.add_throat(0, 2, 1e-6);
   EXPECT_THROW(validate(net.graph()), drilos::Error);
-  net.throat_pore[1] = 1;
+  net.throat_pores[0][1] = 1;
   EXPECT_NO_THROW(validate(net.graph()));
   net.faces.pop_back();
   EXPECT_THROW(validate(net.graph()), drilos::Error);
@@ -596,7 +595,7 @@ TEST(SectionArea, CoatingIsOnePseudoAggregateLooseMatrixPrimariesAreNot) {
 // Throat radius distribution
 // =======================================================================================
 TEST(ThroatDistribution, PaperClassesWithTheirBoundaries) {
-  const std::vector<double> r = {2e-4, 1e-4, 5e-5, 1e-5, 2e-6, 1.3e-6, 1e-7, 3e-3};
+  const std::vector<double> r = {2e-4, 1e-4, 5e-5, 1e-5, 2e-6, 1.3e-6, 1e-7, 3e-3, 0.0};
   EXPECT_EQ(throat_class(2e-4), 0);
   EXPECT_EQ(throat_class(1e-4), 1);    // P2 includes its upper bound 1e-4
   EXPECT_EQ(throat_class(1.3e-6), 3);  // P4 includes 1.3e-6
@@ -614,7 +613,9 @@ TEST(ThroatDistribution, PaperClassesWithTheirBoundaries) {
   EXPECT_EQ(d.underflow, 0);
   std::int64_t total = d.underflow + d.overflow;
   for (auto c : d.bin_count) total += c;
-  EXPECT_EQ(total, d.n_throats);
+  EXPECT_EQ(total, d.n_open);
+  EXPECT_EQ(d.n_open, 8);
+  EXPECT_EQ(d.n_closed, 1);  // radius 0: a closed throat, in no class
   EXPECT_NEAR(d.bin_edges[10], 1e-6, 1e-20);
 }
 

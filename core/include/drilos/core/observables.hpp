@@ -1,7 +1,7 @@
 #pragma once
 // Observables of a drainage run (PHYSICS §6, paper §2.6–2.7, §3.1, §3.3, Figs. 6, 8–10),
 // computed once per pressure step from plain arrays: sphere centres and radii, crack records,
-// and a minimal pore graph (PoreGraph below) that any pore network maps onto in a few lines.
+// and a minimal pore graph (FlowGraph below) that any pore network maps onto in a few lines.
 // SI units everywhere. Functions that run every pressure step take a caller-owned
 // workspace so that repeated calls do not allocate once the buffers have grown.
 #include <array>
@@ -167,20 +167,21 @@ struct SpeedStats {
 // =======================================================================================
 // Pore graph: the minimal description of a pore network the flow observables need
 // =======================================================================================
-// Views into the caller's arrays (no copy). Throat t joins pores throat_pore[2t],
-// throat_pore[2t+1]. A pore network maps onto this in a few lines.
-struct PoreGraph {
+// Views into the caller's arrays (no copy): the fields of PoreNetwork (pore_network.hpp)
+// with the same names map onto it directly (flow_graph_of). Throat t joins pores
+// throat_pores[t][0] and throat_pores[t][1].
+struct FlowGraph {
   std::span<const Vec3> pore_centre;           // [m] (n_pores)
   std::span<const double> pore_volume;         // [m³] (n_pores) (optional: may be empty)
   std::span<const std::uint8_t> pore_faces;    // FaceBit mask of box faces a pore touches
-  std::span<const std::int32_t> throat_pore;   // (2 n_throats)
+  std::span<const std::array<std::int32_t, 2>> throat_pores;  // (n_throats)
   std::span<const double> throat_radius;       // [m] inscribed radius (n_throats)
   std::span<const double> throat_area;         // [m²] void area (optional: may be empty)
   std::size_t n_pores() const { return pore_centre.size(); }
   std::size_t n_throats() const { return throat_radius.size(); }
 };
 // Checks sizes and indices; throws drilos::Error naming the first bad entry.
-void validate(const PoreGraph& graph);
+void validate(const FlowGraph& graph);
 
 // =======================================================================================
 // 4. Directional permeability of the water-filled network (pore-network Stokes flow)
@@ -223,7 +224,7 @@ struct PermeabilityWorkspaceHandle {
 // the high face (a pore touching both is held at ΔP), mass balance Σ_j g_ij (p_i − p_j) = 0
 // in every other open pore connected to a face; open pores joined to no face carry no flow.
 // Q is the flux leaving the low-face pores. Throws drilos::Error if the solve fails.
-AxisFlow directional_permeability(const PoreGraph& graph, std::span<const std::uint8_t> open,
+AxisFlow directional_permeability(const FlowGraph& graph, std::span<const std::uint8_t> open,
                                   int axis, const Vec3& box_lo, const Vec3& box_hi,
                                   const PermeabilitySettings& settings,
                                   PermeabilityWorkspaceHandle& workspace);
@@ -251,7 +252,7 @@ struct TortuosityWorkspace {
 // the high face of `axis` (entry cost: face coordinate − centre coordinate of a pore touching
 // it) and ends on the low face (exit cost likewise), so a straight chain gives exactly 1.
 // τ = path length / (hi − lo)[axis].
-TortuosityResult geometric_tortuosity(const PoreGraph& graph, std::span<const std::uint8_t> open,
+TortuosityResult geometric_tortuosity(const FlowGraph& graph, std::span<const std::uint8_t> open,
                                       int axis, const Vec3& box_lo, const Vec3& box_hi,
                                       TortuosityWorkspace& workspace);
 
@@ -308,13 +309,15 @@ struct ThroatHistogramSettings {
   int n_bins = 40;         // log-spaced bins (10 per decade by default)
 };
 
+// Closed throats (radius ≤ 0: the spheres overlap across the facet) are counted apart and
+// left out of the classes and the histogram, as in pore_network.hpp's throat_radius_classes.
 struct ThroatDistribution {
-  std::array<std::int64_t, 4> class_count{};  // P1..P4
-  std::array<double, 4> class_fraction{};     // [-] count / n_throats
+  std::array<std::int64_t, 4> class_count{};  // P1..P4 (open throats)
+  std::array<double, 4> class_fraction{};     // [-] count / n_open
   std::vector<double> bin_edges;              // [m] (n_bins + 1)
   std::vector<std::int64_t> bin_count;        // (n_bins)
-  std::int64_t underflow = 0, overflow = 0;   // below r_min / at or above r_max
-  std::int64_t n_throats = 0;
+  std::int64_t underflow = 0, overflow = 0;   // open throats below r_min / at or above r_max
+  std::int64_t n_open = 0, n_closed = 0;
 };
 
 // Class index 0..3 (P1..P4) of a throat radius [m].
