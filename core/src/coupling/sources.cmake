@@ -7,3 +7,12 @@ list(APPEND DRILOS_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/packing_input.cpp
   ${CMAKE_CURRENT_LIST_DIR}/run_file.cpp
   ${CMAKE_CURRENT_LIST_DIR}/simulation_settings.cpp)
+
+# --- observables (branch obs): per-pressure-step observables and ParaView output ---
+list(APPEND DRILOS_CORE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/observables_surface.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_flow.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_section.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_stats.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_vtk.cpp)
+# --- end observables ---

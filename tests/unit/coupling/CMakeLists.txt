@@ -3,3 +3,9 @@ drilos_add_test(NAME test_coupling
   SOURCES bridge_test.cpp simulation_settings_test.cpp drainage_run_test.cpp
   LIBS drilos::core
   TIMEOUT 300)
+
+# --- observables (branch obs) ---
+drilos_add_test(NAME test_observables
+  SOURCES observables_test.cpp
+  LIBS drilos::core TIMEOUT 120)
+# --- end observables ---
