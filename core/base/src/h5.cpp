@@ -38,6 +38,13 @@ template <> hid_t mem_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
   fail(file, what, why, "");
 }
 
+// Creation property lists without object time stamps: the same content gives the same bytes.
+hid_t untimed_plist(hid_t cls) {
+  const hid_t p = H5Pcreate(cls);
+  H5Pset_obj_track_times(p, 0);
+  return p;
+}
+
 bool link_exists(hid_t file, const std::string& name) {
   // Check every level so that a missing parent does not raise an HDF5 error.
   if (name.empty() || name == "/") return true;
@@ -61,7 +68,8 @@ void make_parents(hid_t file, const std::string& name, const std::string& fname)
   if (link_exists(file, parent)) return;
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.id, 1);
-  Handle g{H5Gcreate2(file, parent.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  Handle gcpl{untimed_plist(H5P_GROUP_CREATE), H5Pclose};
+  Handle g{H5Gcreate2(file, parent.c_str(), lcpl.id, gcpl.id, H5P_DEFAULT), H5Gclose};
   if (g.id < 0) h5fail(fname, "group '" + parent + "'", "cannot create");
 }
 
@@ -82,7 +90,8 @@ Handle open_attr_for_write(hid_t obj, const std::string& key, hid_t type) {
 
 File File::create(const std::filesystem::path& path) {
   quiet();
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  Handle fcpl{untimed_plist(H5P_FILE_CREATE), H5Pclose};
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, H5P_DEFAULT);
   if (id < 0) h5fail(path.string(), "", "cannot create HDF5 file");
   return File(id, path.string());
 }
@@ -123,7 +132,8 @@ void File::create_group(const std::string& name) {
   if (link_exists(id_, name)) return;
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.id, 1);
-  Handle g{H5Gcreate2(id_, name.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  Handle gcpl{untimed_plist(H5P_GROUP_CREATE), H5Pclose};
+  Handle g{H5Gcreate2(id_, name.c_str(), lcpl.id, gcpl.id, H5P_DEFAULT), H5Gclose};
   if (g.id < 0) h5fail(path_, "group '" + name + "'", "cannot create");
 }
 
@@ -135,8 +145,8 @@ void File::write(const std::string& name, const T* data, const Shape& shape, con
   if (link_exists(id_, name)) H5Ldelete(id_, name.c_str(), H5P_DEFAULT);
   std::vector<hsize_t> dims(shape.begin(), shape.end());
   Handle space{H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose};
-  Handle ds{H5Dcreate2(id_, name.c_str(), mem_type<T>(), space.id, H5P_DEFAULT, H5P_DEFAULT,
-                       H5P_DEFAULT),
+  Handle dcpl{untimed_plist(H5P_DATASET_CREATE), H5Pclose};
+  Handle ds{H5Dcreate2(id_, name.c_str(), mem_type<T>(), space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
             H5Dclose};
   if (ds.id < 0) h5fail(path_, "dataset '" + name + "'", "cannot create");
   std::size_t n = 1;
@@ -193,7 +203,8 @@ void File::write_strings(const std::string& name, const std::vector<std::string>
   H5Tset_cset(type.id, H5T_CSET_UTF8);
   hsize_t n = values.size();
   Handle space{H5Screate_simple(1, &n, nullptr), H5Sclose};
-  Handle ds{H5Dcreate2(id_, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle dcpl{untimed_plist(H5P_DATASET_CREATE), H5Pclose};
+  Handle ds{H5Dcreate2(id_, name.c_str(), type.id, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
             H5Dclose};
   if (ds.id < 0) h5fail(path_, "dataset '" + name + "'", "cannot create");
   std::vector<const char*> ptrs;

@@ -1,0 +1,377 @@
+// Matrix and coating generation (PHYSICS.md §1, seed paper §2.1), all geometric:
+//  1. one template aggregate per class: primaries placed at random in the spherical shell,
+//     relaxed, then compacted by a shrinking spherical wall until they jam;
+//  2. aggregate sites (spheres of the two diameters) placed at random in a loose box and
+//     compacted by shrinking box walls until they jam;
+//  3. each site replaced by a randomly rotated copy of its template;
+//  4. the assembly compressed: aggregate centres moved affinely towards the box centre
+//     with the walls, primaries then relaxed, until the porosity of the central crop box
+//     reaches the target;
+//  5. the crop: primaries whose centre lies in the central box are kept and pushed inside
+//     its faces by a final relaxation (the faces are the DEM's walls), so no sphere is cut
+//     and porosity = 1 - Σ V / V_box exactly;
+//  6. bonds within each aggregate (detect_bonds).
+// The coating slab: N = (1 - porosity) V_slab / V_primary primaries at random in a taller
+// box, compressed by the top wall down to the slab thickness.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/random.hpp"
+#include "drilos/core/packing.hpp"
+#include "relax.hpp"
+
+namespace drilos::core {
+namespace {
+
+using detail::Container;
+using detail::Relaxer;
+
+// Independent random streams derived from the seed
+enum Stream : std::uint64_t {
+  kStreamSites = 1,
+  kStreamTemplateCoarse = 2,
+  kStreamTemplateFine = 3,
+  kStreamRotations = 4,
+  kStreamMatrixBonds = 5,
+  kStreamCoating = 6,
+  kStreamCoatingBonds = 7,
+};
+
+constexpr double kLooseFraction = 0.25;  // [-] solid fraction of the random initial placements
+constexpr double kLooseToleranceFactor = 10.0;  // [-] overlap tolerance of intermediate steps / final
+constexpr std::int64_t kFinalSweepFactor = 10;  // [-] sweeps of a final relaxation / max_sweeps
+
+double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+Vec3 random_in_ball(Rng& rng, double radius) {
+  for (;;) {
+    const Vec3 p(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+    if (p.squaredNorm() <= 1.0) return radius * p;
+  }
+}
+
+// Uniform random rotation (Shoemake 1992, "Uniform random rotations")
+Eigen::Matrix3d random_rotation(Rng& rng) {
+  const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+  const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+  const double t2 = 2.0 * std::numbers::pi * u2, t3 = 2.0 * std::numbers::pi * u3;
+  const Eigen::Quaterniond q(b * std::cos(t3), a * std::sin(t2), a * std::cos(t2), b * std::sin(t3));
+  return q.normalized().toRotationMatrix();
+}
+
+void check_settings(const PackingSettings& s) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    fail("packing settings", "key '" + key + "'", what, "");
+  };
+  for (const auto& [name, c] : {std::pair{"coarse", s.coarse}, std::pair{"fine", s.fine}}) {
+    const std::string p = std::string("packing.") + name + ".";
+    if (!(c.diameter > 0 && c.primary_diameter > 0 && c.primary_diameter < c.diameter))
+      bad(p + "primary_diameter", "needs 0 < primary_diameter < diameter");
+    if (c.n_primaries < 1 || c.n_sites < 0) bad(p + "n_sites", "needs n_primaries >= 1 and n_sites >= 0");
+    if (static_cast<double>(c.n_primaries) * std::pow(c.primary_diameter / c.diameter, 3) > 0.6)
+      bad(p + "n_primaries", "too many primaries for the shell (solid fraction > 0.6)");
+  }
+  if (s.coarse.n_sites + s.fine.n_sites < 1) bad("packing.fine.n_sites", "no aggregate site at all");
+  if (!(s.porosity >= 0.3 && s.porosity < 1.0)) bad("packing.porosity", "needs 0.3 <= porosity < 1");
+  if (!(s.crop_fraction > 0.0 && s.crop_fraction <= 1.0)) bad("packing.crop_fraction", "needs (0, 1]");
+}
+
+// Template aggregate: primary centres relative to the cluster centroid [m]
+std::vector<Vec3> make_template(const AggregateClassSettings& c, const CompactionSettings& num,
+                                std::uint64_t seed) {
+  Rng rng(seed);
+  const double r = 0.5 * c.primary_diameter, shell = 0.5 * c.diameter;
+  std::vector<Vec3> x(static_cast<std::size_t>(c.n_primaries));
+  for (auto& p : x) p = random_in_ball(rng, shell - r);
+  const std::vector<double> rad(x.size(), r);
+  Container ball{.kind = Container::kSphere, .centre = Vec3::Zero(), .radius = shell};
+  detail::compact_to_jamming(x, rad, ball, num.overlap_tolerance, num.max_sweeps, 0.02, 1e-3);
+  Vec3 mean = Vec3::Zero();
+  for (const auto& p : x) mean += p;
+  mean /= static_cast<double>(x.size());
+  for (auto& p : x) p -= mean;
+  return x;
+}
+
+double crop_solid_volume(const std::vector<Vec3>& x, const std::vector<double>& r, const Vec3& lo,
+                         const Vec3& hi) {
+  double v = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if ((x[i].array() >= lo.array()).all() && (x[i].array() < hi.array()).all()) v += sphere_volume(r[i]);
+  return v;
+}
+
+}  // namespace
+
+Packing generate_matrix(const PackingSettings& s) {
+  check_settings(s);
+  const auto& num = s.compaction;
+  const AggregateClassSettings* cls[2] = {&s.coarse, &s.fine};
+
+  // 1. Templates, one per class
+  std::vector<Vec3> tmpl[2];
+  for (int k = 0; k < 2; ++k)
+    if (cls[k]->n_sites > 0)
+      tmpl[k] = make_template(*cls[k], num, derive_seed(s.seed, k == 0 ? kStreamTemplateCoarse : kStreamTemplateFine));
+
+  // 2. Sites: random in a loose cube, then jammed by the shrinking walls
+  const std::size_t n_sites = static_cast<std::size_t>(s.coarse.n_sites + s.fine.n_sites);
+  std::vector<double> site_r(n_sites);
+  std::vector<std::int32_t> site_class(n_sites);
+  double site_volume = 0.0;
+  for (std::size_t i = 0; i < n_sites; ++i) {
+    site_class[i] = i < static_cast<std::size_t>(s.coarse.n_sites) ? 0 : 1;
+    site_r[i] = 0.5 * cls[site_class[i]]->diameter;
+    site_volume += sphere_volume(site_r[i]);
+  }
+  double edge = std::cbrt(site_volume / kLooseFraction);
+  edge = std::max(edge, 2.0 * s.coarse.diameter * (s.coarse.n_sites > 0 ? 1.0 : 0.0) + 2.0 * s.fine.diameter);
+  Container box{.kind = Container::kBox, .lo = Vec3::Zero(), .hi = Vec3::Constant(edge)};
+  std::vector<Vec3> site_x(n_sites);
+  {
+    Rng rng(derive_seed(s.seed, kStreamSites));
+    for (std::size_t i = 0; i < n_sites; ++i)
+      for (int a = 0; a < 3; ++a) site_x[i][a] = rng.uniform(site_r[i], edge - site_r[i]);
+  }
+  box = detail::compact_to_jamming(site_x, site_r, box, num.overlap_tolerance, num.max_sweeps, 0.02, 1e-3);
+  const double jammed_edge = box.hi[0] - box.lo[0];
+
+  // 3. Primaries: a randomly rotated template copy at each site
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  std::vector<std::int32_t> agg;
+  {
+    Rng rng(derive_seed(s.seed, kStreamRotations));
+    for (std::size_t i = 0; i < n_sites; ++i) {
+      const int k = site_class[i];
+      const Eigen::Matrix3d rot = random_rotation(rng);
+      for (const auto& t : tmpl[k]) {
+        x.push_back(site_x[i] + rot * t);
+        r.push_back(0.5 * cls[k]->primary_diameter);
+        agg.push_back(static_cast<std::int32_t>(i));
+      }
+    }
+  }
+  const std::size_t n = x.size();
+
+  // 4. Compression of the whole assembly to the target porosity of the central crop
+  auto crop_of = [&](const Container& b, Vec3& lo, Vec3& hi) {
+    const Vec3 mid = 0.5 * (b.lo + b.hi), half = 0.5 * s.crop_fraction * (b.hi - b.lo);
+    lo = mid - half;
+    hi = mid + half;
+  };
+  auto crop_porosity = [&](const Container& b) {
+    Vec3 lo, hi;
+    crop_of(b, lo, hi);
+    return 1.0 - crop_solid_volume(x, r, lo, hi) / (hi - lo).prod();
+  };
+  Relaxer relaxer(&x, &r);
+  const std::size_t n_agg = n_sites;
+  std::vector<Vec3> centroid(n_agg);
+  std::vector<double> agg_count(n_agg);
+  int step = 0;
+  bool settled = false;  // the last relaxation was the full one at the target
+  for (;; ++step) {
+    const double phi = crop_porosity(box);
+    if (std::abs(phi - s.porosity) <= num.porosity_tolerance) {
+      if (settled) break;
+      // At the target: relax fully, then check the crop again
+      relaxer.relax(box, kFinalSweepFactor * num.max_sweeps, num.overlap_tolerance);
+      settled = true;
+      continue;
+    }
+    settled = false;
+    if (step > 2000)
+      fail("packing", "compression", "porosity " + std::to_string(phi) + " after 2000 steps",
+           "the target " + std::to_string(s.porosity) + " (raise compaction.porosity_tolerance or the porosity)");
+    // Linear scale that would bring the crop to the target if nothing moved in or out
+    const double want = std::cbrt((1.0 - phi) / (1.0 - s.porosity));
+    const double sc = std::clamp(want, 1.0 - num.max_strain_step, 1.0 + num.max_strain_step);
+    // Aggregates move as rigid bodies with the affine field, then the primaries relax
+    std::fill(centroid.begin(), centroid.end(), Vec3::Zero());
+    std::fill(agg_count.begin(), agg_count.end(), 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      centroid[static_cast<std::size_t>(agg[i])] += x[i];
+      agg_count[static_cast<std::size_t>(agg[i])] += 1.0;
+    }
+    const Vec3 mid = 0.5 * (box.lo + box.hi);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 c = centroid[static_cast<std::size_t>(agg[i])] / agg_count[static_cast<std::size_t>(agg[i])];
+      x[i] += (sc - 1.0) * (c - mid);
+    }
+    box = detail::scaled(box, sc);
+    relaxer.relax(box, num.max_sweeps, kLooseToleranceFactor * num.overlap_tolerance);
+  }
+  const double compressed_edge = box.hi[0] - box.lo[0];
+
+  // 5. Crop: centres inside the central box, then pushed inside its faces
+  Vec3 lo, hi;
+  crop_of(box, lo, hi);
+  Packing p;
+  std::vector<std::int32_t> new_id(n_agg, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!((x[i].array() >= lo.array()).all() && (x[i].array() < hi.array()).all())) continue;
+    p.position.push_back(x[i] - lo);
+    p.radius.push_back(r[i]);
+    p.material.push_back(kMatrix);
+    auto& id = new_id[static_cast<std::size_t>(agg[i])];
+    if (id < 0) {
+      id = static_cast<std::int32_t>(p.aggregate_class.size());
+      p.aggregate_class.push_back(site_class[static_cast<std::size_t>(agg[i])]);
+    }
+    p.aggregate.push_back(id);
+  }
+  if (p.size() == 0) fail("packing", "crop", "no primary in the crop box", "a larger crop_fraction or more sites");
+  p.box_lo = Vec3::Zero();
+  p.box_hi = hi - lo;
+  double overlap = 0.0;
+  {
+    Relaxer crop_relaxer(&p.position, &p.radius);
+    const Container walls{.kind = Container::kBox, .lo = p.box_lo, .hi = p.box_hi};
+    overlap = crop_relaxer.relax(walls, kFinalSweepFactor * num.max_sweeps, num.overlap_tolerance);
+    // A sphere still poking through a face is pushed in exactly (relaxation leftovers)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        p.position[i][a] = std::clamp(p.position[i][a], p.box_lo[a] + p.radius[i], p.box_hi[a] - p.radius[i]);
+  }
+
+  // 6. Bonds within aggregates
+  detect_bonds(p, s.bond_gap, s.weibull_shape, derive_seed(s.seed, kStreamMatrixBonds));
+  p.preset = s.preset;
+  p.seed = s.seed;
+  std::ostringstream d;
+  d << "matrix: " << s.coarse.n_sites << " coarse + " << s.fine.n_sites << " fine aggregates ("
+    << n << " primaries) jammed in a " << jammed_edge << " m box, compressed in "
+    << step << " steps to edge " << compressed_edge << " m, central crop " << s.crop_fraction
+    << " of the edge; largest overlap after relaxation " << overlap << " x smaller radius";
+  p.description = d.str();
+  return p;
+}
+
+Packing generate_coated(const PackingSettings& s, const Packing& matrix) {
+  const auto& c = s.coating;
+  const auto& num = s.compaction;
+  const Vec3 size = matrix.box_hi - matrix.box_lo;
+  const double rc = 0.5 * c.primary_diameter;
+  const double slab_volume = size[0] * size[1] * c.thickness;
+  // Number of primaries from the target porosity: N V_p = (1 - porosity) V_slab
+  const auto n_coat = static_cast<std::size_t>(std::llround((1.0 - c.porosity) * slab_volume / sphere_volume(rc)));
+  if (n_coat < 1) fail("packing", "coating", "no primary fits the slab", "a thicker slab or finer primaries");
+
+  // Random loose placement in a taller box, then the top wall moves down to the thickness
+  std::vector<Vec3> x(n_coat);
+  const std::vector<double> r(n_coat, rc);
+  double height = c.thickness * (1.0 - c.porosity) / kLooseFraction;
+  {
+    Rng rng(derive_seed(s.seed, kStreamCoating));
+    for (auto& p : x)
+      p = Vec3(rng.uniform(rc, size[0] - rc), rng.uniform(rc, size[1] - rc), rng.uniform(rc, height - rc));
+  }
+  Relaxer relaxer(&x, &r);
+  Container walls{.kind = Container::kBox, .lo = Vec3::Zero(), .hi = Vec3(size[0], size[1], height)};
+  relaxer.relax(walls, 4 * num.max_sweeps, num.overlap_tolerance);
+  while (height > c.thickness) {
+    const double h_new = std::max(c.thickness, height * (1.0 - num.max_strain_step));
+    for (auto& p : x) p[2] *= h_new / height;
+    height = h_new;
+    walls.hi[2] = height;
+    relaxer.relax(walls, num.max_sweeps, kLooseToleranceFactor * num.overlap_tolerance);
+  }
+  const double overlap = relaxer.relax(walls, kFinalSweepFactor * num.max_sweeps, num.overlap_tolerance);
+  for (auto& p : x)
+    for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], walls.lo[a] + rc, walls.hi[a] - rc);
+
+  // Coating bonds, on the slab alone (no matrix-coating bond)
+  Packing slab;
+  slab.position = x;
+  slab.radius = r;
+  slab.material.assign(n_coat, kCoating);
+  slab.aggregate.assign(n_coat, -1);
+  slab.box_hi = walls.hi;
+  detect_bonds(slab, s.bond_gap, s.weibull_shape, derive_seed(s.seed, kStreamCoatingBonds));
+
+  // Assembly: matrix lifted by the thickness (same indices and bonds), coating appended
+  Packing p = matrix;
+  const Vec3 lift(0.0, 0.0, c.thickness);
+  for (auto& q : p.position) q += lift - matrix.box_lo;
+  p.box_lo = Vec3::Zero();
+  p.box_hi = size + lift;
+  const auto offset = static_cast<std::int32_t>(p.size());
+  p.position.insert(p.position.end(), slab.position.begin(), slab.position.end());
+  p.radius.insert(p.radius.end(), slab.radius.begin(), slab.radius.end());
+  p.material.insert(p.material.end(), slab.material.begin(), slab.material.end());
+  p.aggregate.insert(p.aggregate.end(), slab.aggregate.begin(), slab.aggregate.end());
+  for (auto b : slab.bonds) {
+    b.i += offset;
+    b.j += offset;
+    p.bonds.push_back(b);
+  }
+  std::ostringstream d;
+  d << "coated: " << matrix.description << "; on a coating slab of " << n_coat << " primaries, "
+    << c.thickness << " m thick at the bottom (z = 0), largest overlap " << overlap << " x radius";
+  p.description = d.str();
+  return p;
+}
+
+void detect_bonds(Packing& p, double bond_gap, double weibull_shape, std::uint64_t seed) {
+  p.bonds.clear();
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  double r_max = 0.0;
+  Vec3 lo = p.position[0], hi = p.position[0];
+  for (std::size_t i = 0; i < n; ++i) {
+    r_max = std::max(r_max, p.radius[i]);
+    lo = lo.cwiseMin(p.position[i]);
+    hi = hi.cwiseMax(p.position[i]);
+  }
+  // Cell list with cells of the largest bonding distance; pairs i < j enumerated in order
+  const double cell = (2.0 + bond_gap) * r_max;
+  std::int64_t dim[3];
+  for (int a = 0; a < 3; ++a) dim[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi[a] - lo[a]) / cell) + 1);
+  auto cidx = [&](const Vec3& q, int a) {
+    return std::min<std::int64_t>(dim[a] - 1, static_cast<std::int64_t>((q[a] - lo[a]) / cell));
+  };
+  std::vector<std::vector<std::int32_t>> cells(static_cast<std::size_t>(dim[0] * dim[1] * dim[2]));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& q = p.position[i];
+    cells[static_cast<std::size_t>((cidx(q, 2) * dim[1] + cidx(q, 1)) * dim[0] + cidx(q, 0))].push_back(
+        static_cast<std::int32_t>(i));
+  }
+  const double norm = 1.0 / std::tgamma(1.0 + 1.0 / weibull_shape);  // mean of X ~ Weibull(k, 1)
+  Rng rng(seed);
+  std::vector<std::int32_t> partners;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& q = p.position[i];
+    const bool coat = p.material[i] == kCoating;
+    if (!coat && p.aggregate[i] < 0) continue;
+    partners.clear();
+    for (std::int64_t dz = -1; dz <= 1; ++dz)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+          const std::int64_t cx = cidx(q, 0) + dx, cy = cidx(q, 1) + dy, cz = cidx(q, 2) + dz;
+          if (cx < 0 || cy < 0 || cz < 0 || cx >= dim[0] || cy >= dim[1] || cz >= dim[2]) continue;
+          for (std::int32_t j : cells[static_cast<std::size_t>((cz * dim[1] + cy) * dim[0] + cx)]) {
+            const auto uj = static_cast<std::size_t>(j);
+            if (uj <= i) continue;
+            // Same aggregate, or both coating: never across aggregates or materials
+            const bool same = coat ? p.material[uj] == kCoating
+                                   : (p.material[uj] == kMatrix && p.aggregate[uj] == p.aggregate[i]);
+            if (!same) continue;
+            const double reach = p.radius[i] + p.radius[uj] + bond_gap * std::min(p.radius[i], p.radius[uj]);
+            if ((p.position[uj] - q).squaredNorm() <= reach * reach) partners.push_back(j);
+          }
+        }
+    std::sort(partners.begin(), partners.end());
+    // Weibull factor X / Γ(1 + 1/k): mean 1, so bond σt has the nominal mean (Barbosa 2022b)
+    for (std::int32_t j : partners)
+      p.bonds.push_back(PackingBond{.i = static_cast<std::int32_t>(i), .j = j,
+                                    .strength_factor = rng.weibull(weibull_shape) * norm});
+  }
+}
+
+}  // namespace drilos::core
