@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace drilos::core::detail {
 namespace {
-constexpr double kOmega = 0.8;       // [-] under-relaxation of the Jacobi sweep
+// FIRE parameters (Bitzek et al. 2006), time in units where mass = stiffness = 1
+constexpr double kFireDt0 = 0.1, kFireDtMax = 0.5;
+constexpr double kFireGrow = 1.1, kFireShrink = 0.5;
+constexpr double kFireAlpha0 = 0.1, kFireAlphaShrink = 0.99;
+constexpr std::int64_t kFireNmin = 5;
 constexpr double kSkinFactor = 0.5;  // [-] Verlet skin / largest radius
-constexpr std::int64_t kStallWindow = 50;  // [sweeps] between two stall checks
+constexpr std::int64_t kStallWindow = 100; // [sweeps] between two stall checks
 constexpr double kStallRatio = 0.95;       // [-] stalled if the overlap kept more than this
 }  // namespace
 
@@ -119,7 +124,6 @@ double Relaxer::sweep(const Container& c, bool move) {
     const std::size_t ui = static_cast<std::size_t>(i);
     const Vec3 xi = x[ui];
     const double ri = r[ui];
-    const double ri3 = ri * ri * ri;
     Vec3 d = Vec3::Zero();
     double worst = 0.0;
     for (std::int32_t k = nbr_start_[ui]; k < nbr_start_[ui + 1]; ++k) {
@@ -132,8 +136,7 @@ double Relaxer::sweep(const Container& c, bool move) {
       const double delta = sum - dist;
       // Coincident centres: separate along x, the lower index to the negative side
       const Vec3 nrm = dist > 1e-12 * ri ? Vec3(dx / dist) : Vec3((ui < j ? -1.0 : 1.0), 0.0, 0.0);
-      const double rj3 = r[j] * r[j] * r[j];
-      d += (rj3 / (ri3 + rj3)) * delta * nrm;
+      d += delta * nrm;
       worst = std::max(worst, delta / std::min(ri, r[j]));
     }
     if (c.kind == Container::kBox) {
@@ -158,24 +161,59 @@ double Relaxer::sweep(const Container& c, bool move) {
   }
   double worst = 0.0;
   for (std::int64_t i = 0; i < n; ++i) worst = std::max(worst, ovl_[static_cast<std::size_t>(i)]);
-  if (move) {
-#pragma omp parallel for schedule(static) if (n > 20000)
-    for (std::int64_t i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] += kOmega * disp_[static_cast<std::size_t>(i)];
-    ++sweeps_;
-  }
+  (void)move;
   return worst;
 }
 
+// FIRE minimisation of E = ½ Σ δ² (pairs and walls), unit masses (Bitzek et al. 2006,
+// Phys. Rev. Lett. 97, 170201): inertial steps along the force, velocity mixed towards the
+// force, time step grown while the power F·v stays positive, everything stopped when not.
 double Relaxer::relax(const Container& c, std::int64_t max_sweeps, double tolerance) {
-  double worst = 0.0, earlier = 0.0;
+  auto& x = *x_;
+  const std::int64_t n = static_cast<std::int64_t>(x.size());
+  vel_.assign(x.size(), Vec3::Zero());
+  double dt = kFireDt0, alpha = kFireAlpha0;
+  double best = std::numeric_limits<double>::infinity(), best_at_check = best;
+  std::int64_t positive_steps = 0;
   for (std::int64_t s = 0; s < max_sweeps; ++s) {
-    worst = sweep(c, true);
-    if (worst < tolerance) return max_overlap(c);
-    // Jammed: the largest overlap no longer shrinks (checked every kStallWindow sweeps)
+    const double worst = sweep(c, false);  // disp_ = force
+    if (worst < tolerance) return worst;
+    // Jammed: the smallest largest-overlap seen no longer drops (checked every kStallWindow)
+    best = std::min(best, worst);
     if (s % kStallWindow == 0) {
-      if (s > 0 && worst > kStallRatio * earlier) break;
-      earlier = worst;
+      if (s > 0 && best > kStallRatio * best_at_check) break;
+      best_at_check = best;
     }
+    // Global power and norms, summed in index order (thread-count independent)
+    double power = 0.0, f2 = 0.0, v2 = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      power += disp_[ui].dot(vel_[ui]);
+      f2 += disp_[ui].squaredNorm();
+      v2 += vel_[ui].squaredNorm();
+    }
+    double mix = 0.0;
+    if (power > 0.0) {
+      mix = f2 > 0.0 ? alpha * std::sqrt(v2 / f2) : 0.0;
+      if (++positive_steps > kFireNmin) {
+        dt = std::min(dt * kFireGrow, kFireDtMax);
+        alpha *= kFireAlphaShrink;
+      }
+    } else {
+      std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
+      dt *= kFireShrink;
+      alpha = kFireAlpha0;
+      positive_steps = 0;
+    }
+    const double keep = power > 0.0 ? 1.0 - alpha : 1.0;
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      // v ← (1 − α) v + α |v| F̂, then semi-implicit Euler
+      vel_[ui] = keep * vel_[ui] + mix * disp_[ui] + dt * disp_[ui];
+      x[ui] += dt * vel_[ui];
+    }
+    ++sweeps_;
   }
   return max_overlap(c);
 }

@@ -1,10 +1,10 @@
 #pragma once
 // Geometric overlap relaxation: the compaction engine of the packing generator.
 //
-// Spheres with fixed radii inside a container (box or sphere) are pushed apart: each
-// Jacobi sweep moves every sphere by ω Σ_j w_ij δ_ij n_ij (δ overlap, n unit normal from j
-// to i, w_ij = R_j³/(R_i³+R_j³) so that the larger sphere moves less) plus the full
-// penetration into the container wall. A compression step scales the container (and the
+// Spheres with fixed radii inside a container (box or sphere) are pushed apart by
+// minimising the overlap energy E = ½ Σ δ² over pairs and walls (δ overlap) with FIRE
+// (Bitzek et al. 2006): the "force" on sphere i is Σ_j δ_ij n_ij plus the wall
+// penetrations, n_ij the unit normal from j to i. A compression step scales the container (and the
 // positions, affinely) and relaxes again; a container that cannot be relaxed below the
 // overlap tolerance is jammed. Neighbours come from a Verlet list (cell list + skin)
 // rebuilt when a sphere has moved more than half the skin. Each sphere's update depends
@@ -36,13 +36,14 @@ class Relaxer {
 
  private:
   void rebuild();
-  double sweep(const Container& c, bool move);
+  double sweep(const Container& c, bool move);  // forces and largest overlap
   std::vector<Vec3>* x_;
   const std::vector<double>* r_;
   double r_max_ = 0.0, skin_ = 0.0;
   std::vector<Vec3> x_at_build_;
   std::vector<std::int32_t> nbr_start_, nbr_;  // CSR neighbour list (both directions)
-  std::vector<Vec3> disp_;                      // [m] per-sphere move of one sweep
+  std::vector<Vec3> disp_;                      // [m] per-sphere overlap force of one sweep
+  std::vector<Vec3> vel_;                       // [m] FIRE velocities (unit time)
   std::vector<double> ovl_;                     // [-] per-sphere largest overlap of one sweep
   std::int64_t sweeps_ = 0;
 };

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <set>
+#include <vector>
 #include <sstream>
 
 #include "drilos/core/packing.hpp"
@@ -20,20 +21,37 @@ constexpr std::array<double, 8> kNode = {0.0950125098376374, 0.2816035507792589,
 constexpr std::array<double, 8> kWeight = {0.1894506104550685, 0.1826034150449236, 0.1691565193950025,
                                            0.1495959888165767, 0.1246289712555339, 0.0951585116824928,
                                            0.0622535239386479, 0.0271524594117541};
-constexpr int kPanels = 8;
+constexpr int kPanels = 2;  // panels per piece
 
-// Composite Gauss-Legendre integral of f over [a, b]
+// ∫ f(u) du over [a, b] ⊂ [c − R, c + R], with u = c + R sin θ (removes the square-root
+// behaviour at u = c ± R), Gauss-Legendre on pieces split at the kinks in `breaks`
 template <class F>
-double integrate(double a, double b, F&& f) {
+double integrate(double c, double radius, double a, double b, std::vector<double> breaks, F&& f) {
   if (!(b > a)) return 0.0;
+  auto angle = [&](double u) { return std::asin(std::clamp((u - c) / radius, -1.0, 1.0)); };
+  std::vector<double> t{angle(a), angle(b)};
+  for (double u : breaks)
+    if (u > a && u < b) t.push_back(angle(u));
+  std::sort(t.begin(), t.end());
   double sum = 0.0;
-  const double h = (b - a) / kPanels;
-  for (int p = 0; p < kPanels; ++p) {
-    const double mid = a + (p + 0.5) * h, half = 0.5 * h;
-    for (std::size_t k = 0; k < kNode.size(); ++k)
-      sum += kWeight[k] * half * (f(mid - half * kNode[k]) + f(mid + half * kNode[k]));
+  for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+    const double h = (t[k + 1] - t[k]) / kPanels;
+    for (int p = 0; p < kPanels; ++p) {
+      const double mid = t[k] + (p + 0.5) * h, half = 0.5 * h;
+      for (std::size_t q = 0; q < kNode.size(); ++q)
+        for (double th : {mid - half * kNode[q], mid + half * kNode[q]})
+          sum += kWeight[q] * half * radius * std::cos(th) * f(c + radius * std::sin(th));
+    }
   }
   return sum;
+}
+
+// Coordinates c ± sqrt(r² − d²) where a circle of radius r about c meets a line at distance d
+void add_crossings(std::vector<double>& out, double c, double r2, double d) {
+  if (d * d < r2) {
+    out.push_back(c - std::sqrt(r2 - d * d));
+    out.push_back(c + std::sqrt(r2 - d * d));
+  }
 }
 
 }  // namespace
@@ -43,12 +61,23 @@ double sphere_box_volume(const Vec3& c, double r, const Vec3& lo, const Vec3& hi
   if (((c.array() - r) >= lo.array()).all() && ((c.array() + r) <= hi.array()).all())
     return 4.0 / 3.0 * std::numbers::pi * r * r * r;
   if (((c.array() + r) <= lo.array()).any() || ((c.array() - r) >= hi.array()).any()) return 0.0;
-  // Cut: ∫ dz ∫ dx (clipped chord length in y) over the disc sections
-  return integrate(std::max(lo[2], c[2] - r), std::min(hi[2], c[2] + r), [&](double z) {
+  // Cut: ∫ dz ∫ dx (clipped chord length in y) over the disc sections, split where the
+  // section circle meets a face line or a corner (kinks of the integrand)
+  std::vector<double> zb;
+  for (double dx : {c[0] - lo[0], hi[0] - c[0]})
+    for (double dy : {c[1] - lo[1], hi[1] - c[1]}) {
+      add_crossings(zb, c[2], r * r, dx);
+      add_crossings(zb, c[2], r * r, dy);
+      add_crossings(zb, c[2], r * r, std::hypot(dx, dy));
+    }
+  return integrate(c[2], r, std::max(lo[2], c[2] - r), std::min(hi[2], c[2] + r), zb, [&](double z) {
     const double rho2 = r * r - (z - c[2]) * (z - c[2]);
     if (rho2 <= 0.0) return 0.0;
     const double rho = std::sqrt(rho2);
-    return integrate(std::max(lo[0], c[0] - rho), std::min(hi[0], c[0] + rho), [&](double x) {
+    std::vector<double> xb;
+    add_crossings(xb, c[0], rho2, c[1] - lo[1]);
+    add_crossings(xb, c[0], rho2, hi[1] - c[1]);
+    return integrate(c[0], rho, std::max(lo[0], c[0] - rho), std::min(hi[0], c[0] + rho), xb, [&](double x) {
       const double h2 = rho2 - (x - c[0]) * (x - c[0]);
       if (h2 <= 0.0) return 0.0;
       const double h = std::sqrt(h2);
