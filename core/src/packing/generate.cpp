@@ -5,8 +5,9 @@
 //     compacted by shrinking box walls until they jam;
 //  3. each site replaced by a randomly rotated copy of its template;
 //  4. the assembly compressed: aggregate centres moved affinely towards the box centre
-//     with the walls, primaries then relaxed, until the porosity of the central crop box
-//     reaches the target;
+//     with the walls, primaries then relaxed (template contacts tethered, so aggregates
+//     deform but stay whole), until the porosity of the central crop box reaches the
+//     target;
 //  5. the crop: primaries whose centre lies in the central box are kept and pushed inside
 //     its faces by a final relaxation (the faces are the DEM's walls), so no sphere is cut
 //     and porosity = 1 - Σ V / V_box exactly;
@@ -171,6 +172,18 @@ Packing generate_matrix(const PackingSettings& s) {
     return 1.0 - crop_solid_volume(x, r, lo, hi) / (hi - lo).prod();
   };
   Relaxer relaxer(&x, &r);
+  {
+    // Template contacts become tethers: aggregates deform but stay whole
+    Packing assembly;
+    assembly.position = x;
+    assembly.radius = r;
+    assembly.material.assign(n, kMatrix);
+    assembly.aggregate = agg;
+    detect_bonds(assembly, s.bond_gap, s.weibull_shape, 0);
+    std::vector<std::pair<std::int32_t, std::int32_t>> tethers;
+    for (const auto& b : assembly.bonds) tethers.emplace_back(b.i, b.j);
+    relaxer.set_tethers(tethers);
+  }
   const std::size_t n_agg = n_sites;
   std::vector<Vec3> centroid(n_agg);
   std::vector<double> agg_count(n_agg);

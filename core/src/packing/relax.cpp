@@ -139,6 +139,16 @@ double Relaxer::sweep(const Container& c, bool move) {
       d += delta * nrm;
       worst = std::max(worst, delta / std::min(ri, r[j]));
     }
+    // Tethers pull separated partners back to contact
+    if (!teth_start_.empty()) {
+      for (std::int32_t k = teth_start_[ui]; k < teth_start_[ui + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(teth_[static_cast<std::size_t>(k)]);
+        const Vec3 dx = xi - x[j];
+        const double dist = dx.norm();
+        const double ext = dist - ri - r[j];
+        if (ext > 0.0) d -= (ext / dist) * dx;
+      }
+    }
     if (c.kind == Container::kBox) {
       for (int a = 0; a < 3; ++a) {
         const double pen_lo = c.lo[a] - (xi[a] - ri);
@@ -216,6 +226,22 @@ double Relaxer::relax(const Container& c, std::int64_t max_sweeps, double tolera
     ++sweeps_;
   }
   return max_overlap(c);
+}
+
+void Relaxer::set_tethers(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
+  const std::size_t n = r_->size();
+  teth_start_.assign(n + 1, 0);
+  for (const auto& [i, j] : pairs) {
+    ++teth_start_[static_cast<std::size_t>(i) + 1];
+    ++teth_start_[static_cast<std::size_t>(j) + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) teth_start_[i + 1] += teth_start_[i];
+  teth_.resize(static_cast<std::size_t>(teth_start_.back()));
+  std::vector<std::int32_t> fill(teth_start_.begin(), teth_start_.end() - 1);
+  for (const auto& [i, j] : pairs) {
+    teth_[static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++)] = j;
+    teth_[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = i;
+  }
 }
 
 double Relaxer::max_overlap(const Container& c) { return sweep(c, false); }

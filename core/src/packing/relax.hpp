@@ -30,6 +30,9 @@ class Relaxer {
   // Up to `max_sweeps` sweeps, stopping once the largest overlap (pair or wall) is below
   // `tolerance` × the smaller radius. Returns that relative overlap after the last sweep.
   double relax(const Container& c, std::int64_t max_sweeps, double tolerance);
+  // Tethers: pairs (i, j) pulled back to contact when they separate (energy ½ (d − R_i −
+  // R_j)² for d > R_i + R_j), so that bonded clusters stay whole while they are compressed.
+  void set_tethers(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs);
   // Largest relative overlap at the current positions (no move).
   double max_overlap(const Container& c);
   std::int64_t sweeps_done() const { return sweeps_; }
@@ -42,6 +45,7 @@ class Relaxer {
   double r_max_ = 0.0, skin_ = 0.0;
   std::vector<Vec3> x_at_build_;
   std::vector<std::int32_t> nbr_start_, nbr_;  // CSR neighbour list (both directions)
+  std::vector<std::int32_t> teth_start_, teth_;  // CSR tether partners (both directions)
   std::vector<Vec3> disp_;                      // [m] per-sphere overlap force of one sweep
   std::vector<Vec3> vel_;                       // [m] FIRE velocities (unit time)
   std::vector<double> ovl_;                     // [-] per-sphere largest overlap of one sweep
