@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     const auto path = core::resolve_preset(preset);
     auto doc = drilos::ConfigFile::load(path);
     core::PackingSettings s = core::read_packing_settings(doc.table("packing"));
-    doc.finish();  // the packing stage reads only [packing]; other sections are ignored only if read
+    doc.finish_section("packing");  // [packing] strictly; other sections belong to other stages
     s.preset = preset;
     if (seed >= 0) s.seed = static_cast<std::uint64_t>(seed);
     else if (app.count("--seed")) drilos::fail("", "option --seed", std::to_string(seed), "a non-negative integer");

@@ -47,12 +47,15 @@ bool ConfigFile::has(const std::string& name) const { return table_->contains(na
 
 ConfigTable ConfigFile::table(const std::string& name) { return root().sub(name); }
 
-void ConfigFile::finish() const {
+void ConfigFile::finish() const { finish_section(""); }
+
+void ConfigFile::finish_section(const std::string& section) const {
   std::vector<std::string> unknown;
   // Walk every leaf and every table; a leaf never read (and not under a read table) is unknown.
   auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
     for (const auto& [k, v] : t) {
       const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (prefix.empty() && !section.empty() && key != section) continue;  // another section
       if (const auto* sub = v.as_table()) {
         self(self, *sub, key);
       } else if (std::find(read_keys_->begin(), read_keys_->end(), key) == read_keys_->end()) {

@@ -1,6 +1,7 @@
 // [packing] preset section → PackingSettings, and preset lookup.
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
@@ -19,9 +20,9 @@ namespace drilos::core {
 namespace {
 
 std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
 }
 
 double positive(const ConfigTable& t, const std::string& key, double fallback) {

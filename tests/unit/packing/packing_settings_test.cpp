@@ -45,6 +45,19 @@ TEST(PackingSettings, UnknownKeyNamesFileAndKey) {
   EXPECT_NE(sub.find("packing.coarse.n_primary"), std::string::npos) << sub;
 }
 
+TEST(PackingSettings, PackingStageChecksOnlyItsOwnSection) {
+  // Other stages' sections are theirs to check; an unknown [packing] key is still an error
+  auto doc = ConfigFile::parse("[dem]\nanything = 1\n[packing]\nseed = 2\n", "multi.toml");
+  read_packing_settings(doc.table("packing"));
+  EXPECT_NO_THROW(doc.finish_section("packing"));
+  EXPECT_THROW(doc.finish(), drilos::Error);
+  auto bad = ConfigFile::parse("[dem]\nanything = 1\n[packing]\nsed = 2\n", "multi.toml");
+  read_packing_settings(bad.table("packing"));
+  const std::string msg = message_of([&] { bad.finish_section("packing"); });
+  EXPECT_NE(msg.find("packing.sed"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("dem.anything"), std::string::npos) << msg;
+}
+
 TEST(PackingSettings, MistypedValueNamesFileKeyAndExpectedType) {
   std::string msg = message_of([] { parse("[packing]\nporosity = \"high\"\n"); });
   EXPECT_NE(msg.find("my.toml"), std::string::npos) << msg;

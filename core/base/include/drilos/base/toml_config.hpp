@@ -34,6 +34,9 @@ class ConfigFile {
   bool has(const std::string& name) const;
   // Throws drilos::Error listing every key never read, "file: key 'a.b': unknown key".
   void finish() const;
+  // The same, limited to the keys of one top-level section (e.g. "packing"): a stage that
+  // reads only its own section checks it strictly and leaves the others to their stages.
+  void finish_section(const std::string& name) const;
 
  private:
   ConfigFile() = default;
