@@ -8,9 +8,9 @@
 //     with the walls, primaries then relaxed (template contacts tethered, so aggregates
 //     deform but stay whole), until the porosity of the central crop box reaches the
 //     target;
-//  5. the crop: primaries whose centre lies in the central box are kept and pushed inside
-//     its faces by a final relaxation (the faces are the DEM's walls), so no sphere is cut
-//     and porosity = 1 - Σ V / V_box exactly;
+//  5. the crop: primaries whose centre lies in the central box are kept, in walls first
+//     widened to hold them whole and then closed on the crop box (the faces are the DEM's
+//     walls), so no sphere is cut and porosity = 1 - Σ V / V_box exactly;
 //  6. bonds within each aggregate (detect_bonds).
 // The coating slab: N = (1 - porosity) V_slab / V_primary primaries at random in a taller
 // box, compressed by the top wall down to the slab thickness.
@@ -24,6 +24,7 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
 #include "drilos/core/packing.hpp"
+#include "pairs.hpp"
 #include "relax.hpp"
 
 namespace drilos::core {
@@ -107,6 +108,24 @@ double crop_solid_volume(const std::vector<Vec3>& x, const std::vector<double>& 
   return v;
 }
 
+// One compression step: every aggregate moves rigidly with the affine field x → mid + sc (x −
+// mid) of its centroid (loose primaries, aggregate < 0, move with their own position)
+void affine_aggregate_step(std::vector<Vec3>& x, const std::vector<std::int32_t>& agg, std::size_t n_agg,
+                           const Container& box, double sc) {
+  std::vector<Vec3> centroid(n_agg, Vec3::Zero());
+  std::vector<double> count(n_agg, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (agg[i] >= 0) {
+      centroid[static_cast<std::size_t>(agg[i])] += x[i];
+      count[static_cast<std::size_t>(agg[i])] += 1.0;
+    }
+  const Vec3 mid = 0.5 * (box.lo + box.hi);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vec3 c = agg[i] >= 0 ? Vec3(centroid[static_cast<std::size_t>(agg[i])] / count[static_cast<std::size_t>(agg[i])]) : x[i];
+    x[i] += (sc - 1.0) * (c - mid);
+  }
+}
+
 }  // namespace
 
 Packing generate_matrix(const PackingSettings& s) {
@@ -171,64 +190,47 @@ Packing generate_matrix(const PackingSettings& s) {
     crop_of(b, lo, hi);
     return 1.0 - crop_solid_volume(x, r, lo, hi) / (hi - lo).prod();
   };
-  Relaxer relaxer(&x, &r);
+  // Template contacts become tethers: aggregates deform but stay whole
+  std::vector<std::pair<std::int32_t, std::int32_t>> tethers;
   {
-    // Template contacts become tethers: aggregates deform but stay whole
     Packing assembly;
     assembly.position = x;
     assembly.radius = r;
     assembly.material.assign(n, kMatrix);
     assembly.aggregate = agg;
     detect_bonds(assembly, s.bond_gap, s.weibull_shape, 0);
-    std::vector<std::pair<std::int32_t, std::int32_t>> tethers;
     for (const auto& b : assembly.bonds) tethers.emplace_back(b.i, b.j);
-    relaxer.set_tethers(tethers);
   }
+  Relaxer relaxer(&x, &r);
+  relaxer.set_tethers(tethers);
   const std::size_t n_agg = n_sites;
-  std::vector<Vec3> centroid(n_agg);
-  std::vector<double> agg_count(n_agg);
   int step = 0;
-  bool settled = false;  // the last relaxation was the full one at the target
   for (;; ++step) {
     const double phi = crop_porosity(box);
-    if (std::abs(phi - s.porosity) <= num.porosity_tolerance) {
-      if (settled) break;
-      // At the target: relax fully, then check the crop again
-      relaxer.relax(box, kFinalSweepFactor * num.max_sweeps, num.overlap_tolerance);
-      settled = true;
-      continue;
-    }
-    settled = false;
+    if (std::abs(phi - s.porosity) <= num.porosity_tolerance) break;
     if (step > 2000)
       fail("packing", "compression", "porosity " + std::to_string(phi) + " after 2000 steps",
            "the target " + std::to_string(s.porosity) + " (raise compaction.porosity_tolerance or the porosity)");
     // Linear scale that would bring the crop to the target if nothing moved in or out
     const double want = std::cbrt((1.0 - phi) / (1.0 - s.porosity));
     const double sc = std::clamp(want, 1.0 - num.max_strain_step, 1.0 + num.max_strain_step);
-    // Aggregates move as rigid bodies with the affine field, then the primaries relax
-    std::fill(centroid.begin(), centroid.end(), Vec3::Zero());
-    std::fill(agg_count.begin(), agg_count.end(), 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      centroid[static_cast<std::size_t>(agg[i])] += x[i];
-      agg_count[static_cast<std::size_t>(agg[i])] += 1.0;
-    }
-    const Vec3 mid = 0.5 * (box.lo + box.hi);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 c = centroid[static_cast<std::size_t>(agg[i])] / agg_count[static_cast<std::size_t>(agg[i])];
-      x[i] += (sc - 1.0) * (c - mid);
-    }
+    affine_aggregate_step(x, agg, n_agg, box, sc);
     box = detail::scaled(box, sc);
     relaxer.relax(box, num.max_sweeps, kLooseToleranceFactor * num.overlap_tolerance);
   }
   const double compressed_edge = box.hi[0] - box.lo[0];
 
-  // 5. Crop: centres inside the central box, then pushed inside its faces
+  // 5. Crop: the primaries whose centre lies in the central box (their volume is the
+  //    target solid volume), in walls first widened to hold them whole, then closed on
+  //    the crop box in compression steps, then fully relaxed
   Vec3 lo, hi;
   crop_of(box, lo, hi);
   Packing p;
-  std::vector<std::int32_t> new_id(n_agg, -1);
+  std::vector<std::int32_t> new_id(n_agg, -1), new_index(n, -1);
+  std::vector<std::int32_t> crop_agg;
   for (std::size_t i = 0; i < n; ++i) {
     if (!((x[i].array() >= lo.array()).all() && (x[i].array() < hi.array()).all())) continue;
+    new_index[i] = static_cast<std::int32_t>(p.size());
     p.position.push_back(x[i] - lo);
     p.radius.push_back(r[i]);
     p.material.push_back(kMatrix);
@@ -244,9 +246,27 @@ Packing generate_matrix(const PackingSettings& s) {
   p.box_hi = hi - lo;
   double overlap = 0.0;
   {
+    std::vector<std::pair<std::int32_t, std::int32_t>> kept;
+    for (const auto& [i, j] : tethers)
+      if (new_index[static_cast<std::size_t>(i)] >= 0 && new_index[static_cast<std::size_t>(j)] >= 0)
+        kept.emplace_back(new_index[static_cast<std::size_t>(i)], new_index[static_cast<std::size_t>(j)]);
     Relaxer crop_relaxer(&p.position, &p.radius);
-    const Container walls{.kind = Container::kBox, .lo = p.box_lo, .hi = p.box_hi};
-    overlap = crop_relaxer.relax(walls, kFinalSweepFactor * num.max_sweeps, num.overlap_tolerance);
+    crop_relaxer.set_tethers(kept);
+    const Container target{.kind = Container::kBox, .lo = p.box_lo, .hi = p.box_hi};
+    double r_max = 0.0;
+    for (double ri : p.radius) r_max = std::max(r_max, ri);
+    const double crop_edge = p.box_hi.maxCoeff();
+    Container walls = detail::scaled(target, (crop_edge + 2.0 * r_max) / crop_edge);
+    crop_relaxer.relax(walls, num.max_sweeps, kLooseToleranceFactor * num.overlap_tolerance);
+    while (walls.hi[0] - walls.lo[0] > crop_edge * (1.0 + 1e-12)) {
+      const double sc = std::max(crop_edge / (walls.hi[0] - walls.lo[0]), 1.0 - num.max_strain_step);
+      affine_aggregate_step(p.position, p.aggregate, p.aggregate_class.size(), walls, sc);
+      walls = detail::scaled(walls, sc);
+      crop_relaxer.relax(walls, num.max_sweeps, kLooseToleranceFactor * num.overlap_tolerance);
+    }
+    // Final relaxation without tethers: they would squeeze primaries caught between them
+    crop_relaxer.set_tethers({});
+    overlap = crop_relaxer.relax(target, kFinalSweepFactor * num.max_sweeps, num.final_overlap_tolerance);
     // A sphere still poking through a face is pushed in exactly (relaxation leftovers)
     for (std::size_t i = 0; i < p.size(); ++i)
       for (int a = 0; a < 3; ++a)
@@ -333,58 +353,18 @@ Packing generate_coated(const PackingSettings& s, const Packing& matrix) {
 
 void detect_bonds(Packing& p, double bond_gap, double weibull_shape, std::uint64_t seed) {
   p.bonds.clear();
-  const std::size_t n = p.size();
-  if (n < 2) return;
-  double r_max = 0.0;
-  Vec3 lo = p.position[0], hi = p.position[0];
-  for (std::size_t i = 0; i < n; ++i) {
-    r_max = std::max(r_max, p.radius[i]);
-    lo = lo.cwiseMin(p.position[i]);
-    hi = hi.cwiseMax(p.position[i]);
-  }
-  // Cell list with cells of the largest bonding distance; pairs i < j enumerated in order
-  const double cell = (2.0 + bond_gap) * r_max;
-  std::int64_t dim[3];
-  for (int a = 0; a < 3; ++a) dim[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi[a] - lo[a]) / cell) + 1);
-  auto cidx = [&](const Vec3& q, int a) {
-    return std::min<std::int64_t>(dim[a] - 1, static_cast<std::int64_t>((q[a] - lo[a]) / cell));
-  };
-  std::vector<std::vector<std::int32_t>> cells(static_cast<std::size_t>(dim[0] * dim[1] * dim[2]));
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& q = p.position[i];
-    cells[static_cast<std::size_t>((cidx(q, 2) * dim[1] + cidx(q, 1)) * dim[0] + cidx(q, 0))].push_back(
-        static_cast<std::int32_t>(i));
-  }
-  const double norm = 1.0 / std::tgamma(1.0 + 1.0 / weibull_shape);  // mean of X ~ Weibull(k, 1)
+  const double norm = 1.0 / std::tgamma(1.0 + 1.0 / weibull_shape);  // 1 / mean of Weibull(k, 1)
   Rng rng(seed);
-  std::vector<std::int32_t> partners;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& q = p.position[i];
-    const bool coat = p.material[i] == kCoating;
-    if (!coat && p.aggregate[i] < 0) continue;
-    partners.clear();
-    for (std::int64_t dz = -1; dz <= 1; ++dz)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dx = -1; dx <= 1; ++dx) {
-          const std::int64_t cx = cidx(q, 0) + dx, cy = cidx(q, 1) + dy, cz = cidx(q, 2) + dz;
-          if (cx < 0 || cy < 0 || cz < 0 || cx >= dim[0] || cy >= dim[1] || cz >= dim[2]) continue;
-          for (std::int32_t j : cells[static_cast<std::size_t>((cz * dim[1] + cy) * dim[0] + cx)]) {
-            const auto uj = static_cast<std::size_t>(j);
-            if (uj <= i) continue;
-            // Same aggregate, or both coating: never across aggregates or materials
-            const bool same = coat ? p.material[uj] == kCoating
-                                   : (p.material[uj] == kMatrix && p.aggregate[uj] == p.aggregate[i]);
-            if (!same) continue;
-            const double reach = p.radius[i] + p.radius[uj] + bond_gap * std::min(p.radius[i], p.radius[uj]);
-            if ((p.position[uj] - q).squaredNorm() <= reach * reach) partners.push_back(j);
-          }
-        }
-    std::sort(partners.begin(), partners.end());
+  detail::for_each_near_pair(p.position, p.radius, bond_gap, [&](std::size_t i, std::size_t j) {
+    // Same aggregate, or both coating: never across aggregates or materials
+    const bool same = p.material[i] == kCoating
+                          ? p.material[j] == kCoating
+                          : (p.aggregate[i] >= 0 && p.material[j] == kMatrix && p.aggregate[j] == p.aggregate[i]);
+    if (!same) return;
     // Weibull factor X / Γ(1 + 1/k): mean 1, so bond σt has the nominal mean (Barbosa 2022b)
-    for (std::int32_t j : partners)
-      p.bonds.push_back(PackingBond{.i = static_cast<std::int32_t>(i), .j = j,
-                                    .strength_factor = rng.weibull(weibull_shape) * norm});
-  }
+    p.bonds.push_back(PackingBond{.i = static_cast<std::int32_t>(i), .j = static_cast<std::int32_t>(j),
+                                  .strength_factor = rng.weibull(weibull_shape) * norm});
+  });
 }
 
 }  // namespace drilos::core

@@ -93,6 +93,7 @@ PackingSettings read_packing_settings(const ConfigTable& t) {
   if (s.porosity < 0.3) t.fail("porosity", num(s.porosity), "at least 0.3 (the geometric compaction stops near jamming)");
   const ConfigTable n = t.sub("compaction");
   s.compaction.overlap_tolerance = positive(n, "overlap_tolerance", d.compaction.overlap_tolerance);
+  s.compaction.final_overlap_tolerance = positive(n, "final_overlap_tolerance", d.compaction.final_overlap_tolerance);
   s.compaction.max_sweeps = count(n, "max_sweeps", d.compaction.max_sweeps, 1);
   s.compaction.max_strain_step = fraction_open(n, "max_strain_step", d.compaction.max_strain_step);
   s.compaction.porosity_tolerance = fraction_open(n, "porosity_tolerance", d.compaction.porosity_tolerance);
@@ -121,6 +122,7 @@ std::string packing_settings_toml(const PackingSettings& s) {
     << "porosity = " << num(s.coating.porosity) << "\n"
     << "[packing.compaction]\n"
     << "overlap_tolerance = " << num(s.compaction.overlap_tolerance) << "\n"
+    << "final_overlap_tolerance = " << num(s.compaction.final_overlap_tolerance) << "\n"
     << "max_sweeps = " << s.compaction.max_sweeps << "\n"
     << "max_strain_step = " << num(s.compaction.max_strain_step) << "\n"
     << "porosity_tolerance = " << num(s.compaction.porosity_tolerance) << "\n";

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "drilos/core/packing.hpp"
+#include "pairs.hpp"
 
 namespace drilos::core {
 namespace {
@@ -132,6 +133,14 @@ PackingSummary summarize(const Packing& p) {
   s.porosity_matrix = 1.0 - v_matrix / (area * (p.box_hi[2] - s.coating_top));
   s.porosity_coating = s.n_particles_coating > 0 ? 1.0 - v_coating / (area * (s.coating_top - p.box_lo[2]))
                                                  : std::numeric_limits<double>::quiet_NaN();
+  // Largest overlap of a touching pair that carries no bond (its force is not at rest)
+  std::set<std::pair<std::int32_t, std::int32_t>> bond_set;
+  for (const auto& b : p.bonds) bond_set.insert({b.i, b.j});
+  detail::for_each_near_pair(p.position, p.radius, 0.0, [&](std::size_t i, std::size_t j) {
+    if (bond_set.count({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)})) return;
+    const double delta = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
+    s.max_unbonded_overlap = std::max(s.max_unbonded_overlap, delta / std::min(p.radius[i], p.radius[j]));
+  });
   s.mean_bonds_per_particle = s.n_particles > 0 ? 2.0 * static_cast<double>(p.bonds.size()) / static_cast<double>(s.n_particles) : 0.0;
   return s;
 }
@@ -146,6 +155,7 @@ std::string format_summary(const PackingSummary& s) {
   o << "  bonds               matrix " << s.n_bonds_matrix << ", coating " << s.n_bonds_coating
     << ", across " << s.n_bonds_across << " (" << s.mean_bonds_per_particle << " per particle; unbonded: matrix "
     << s.n_unbonded_matrix << ", coating " << s.n_unbonded_coating << ")\n";
+  o << "  unbonded overlap    " << s.max_unbonded_overlap << " x smaller radius (largest)\n";
   o << "  aggregates          coarse " << s.n_aggregates_coarse << ", fine " << s.n_aggregates_fine << "\n";
   o << "  porosity            matrix " << s.porosity_matrix;
   if (s.n_particles_coating > 0)

@@ -16,13 +16,14 @@
 namespace drilos::core {
 namespace {
 
-// A small two-class packing (~300 primaries before the crop): tenths of a second
+// The ci preset's two-class packing (660 primaries before the crop), another seed
 PackingSettings tiny(double crop_fraction = 0.8) {
   PackingSettings s;
   s.seed = 11;
-  s.coarse = {.diameter = 1.0e-3, .primary_diameter = 0.25e-3, .n_primaries = 30, .n_sites = 5};
-  s.fine = {.diameter = 0.4e-3, .primary_diameter = 0.15e-3, .n_primaries = 10, .n_sites = 26};
+  s.coarse = {.diameter = 1.0e-3, .primary_diameter = 0.25e-3, .n_primaries = 30, .n_sites = 8};
+  s.fine = {.diameter = 0.4e-3, .primary_diameter = 0.15e-3, .n_primaries = 10, .n_sites = 42};
   s.crop_fraction = crop_fraction;
+  s.porosity = 0.45;  // coarse primaries in a small walled box jam near 0.43
   s.coating = {.enabled = true, .thickness = 0.2e-3, .primary_diameter = 0.1e-3, .porosity = 0.33};
   return s;
 }
@@ -43,13 +44,15 @@ bool inside(const Packing& p, std::size_t i, const Vec3& lo, const Vec3& hi, dou
 }
 
 TEST(MatrixPacking, CroppedPorosityMatchesTargetWithinOnePercentagePoint) {
-  for (double target : {0.42, 0.50}) {
+  for (double target : {0.45, 0.50}) {
     PackingSettings s = tiny();
     s.porosity = target;
     const Packing p = generate_matrix(s);
     for (std::size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(inside(p, i, p.box_lo, p.box_hi, 1e-12 * p.radius[i])) << i;
     EXPECT_NEAR(porosity_of(p, kMatrix, p.box_lo, p.box_hi), target, 0.01) << target;
     EXPECT_NEAR(summarize(p).porosity_matrix, target, 0.01) << target;
+    // Below jamming the unbonded contacts are relaxed: no initial force for the DEM
+    EXPECT_LT(summarize(p).max_unbonded_overlap, 10 * s.compaction.final_overlap_tolerance) << target;
   }
 }
 

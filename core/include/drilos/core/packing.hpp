@@ -44,6 +44,8 @@ struct CoatingSettings {
 // Numerics of the geometric compaction (overlap relaxation); not physics.
 struct CompactionSettings {
   double overlap_tolerance = 5e-3;   // [-] relaxed when max overlap < this × smaller radius
+  double final_overlap_tolerance = 1e-4;  // [-] the same for the final matrix relaxation: the
+                                          // unbonded (inter-aggregate) overlaps left to the DEM
   std::int64_t max_sweeps = 300;     // [-] relaxation sweeps per compression step
   double max_strain_step = 0.01;     // [-] largest linear compression per step
   double porosity_tolerance = 0.002; // [-] |porosity - target| accepted at the end
@@ -104,6 +106,7 @@ struct PackingSummary {
   double coating_top = 0.0;          // [m] z of the matrix-coating interface (box_lo.z if none)
   Vec3 box_size = Vec3::Zero();      // [m]
   double mean_bonds_per_particle = 0.0;  // [-] 2 n_bonds / n_particles
+  double max_unbonded_overlap = 0.0;     // [-] largest overlap of an unbonded pair / smaller radius
 };
 PackingSummary summarize(const Packing& p);
 std::string format_summary(const PackingSummary& s);  // human-readable, several lines
