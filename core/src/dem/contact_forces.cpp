@@ -144,7 +144,8 @@ void contact_forces(const Model& model, State& s) {
             fs -= fs.cross(twist * nrm);
           }
         }
-        const Vec3 vrel = (v[j] - vi) - (ri * wi + rj * omega[j]).cross(nrm);
+        const double arm_i = ri - 0.5 * pen, arm_j = rj - 0.5 * pen;  // centre → contact point
+        const Vec3 vrel = (v[j] - vi) - (arm_i * wi + arm_j * omega[j]).cross(nrm);
         const Vec3 vt = vrel - vrel.dot(nrm) * nrm;
         fs -= (ks[k] * dt) * vt;
         // Mohr–Coulomb: |Fs| ≤ c A + Fn tan φ (bond), Fn tan φ (frictional)
@@ -174,9 +175,9 @@ void contact_forces(const Model& model, State& s) {
         const Vec3 f = fn * nrm + fs;
         const Vec3 tq = nrm.cross(fs);
         fi -= f;
-        ti -= (ri - 0.5 * pen) * tq;
+        ti -= arm_i * tq;
         f_out[k] = f;
-        t_out[k] = -(rj - 0.5 * pen) * tq;
+        t_out[k] = -arm_j * tq;
         fn_out[k] = fn;
         shear[k] = fs;
         flags[k] = static_cast<std::uint8_t>(fl | kTouching);

@@ -81,15 +81,17 @@ double unbalanced_force_ratio(const Model& model, const State& s) {
 }
 
 Energies energies(const Model& model, const State& s) {
-  // At the time t of the last force evaluation: velocities v(t) = v(t + dt/2) − a(t) dt/2
-  // (leapfrog), elastic energies from the contact forces of that evaluation.
+  // At the time t of the last force evaluation. Kinetic energy as ½ m v(t − dt/2)·v(t + dt/2),
+  // with v(t − dt/2) = v(t + dt/2) − a(t) dt (undamped): the leapfrog energy that is exactly
+  // conserved for linear forces, where ½ m v(t)² would oscillate by O((ω dt)²). Elastic
+  // energies from the contact forces of that evaluation.
   Energies e;
-  const double half_dt = 0.5 * s.dt_s;
+  const double dt = s.dt_s;
   for (std::size_t p = 0; p < model.n_particles; ++p) {
-    const Vec3 v = s.velocity[p] - half_dt * model.inv_mass[p] * s.force[p];
-    const Vec3 w = s.angular_velocity[p] - half_dt * model.inv_inertia[p] * s.torque[p];
-    e.kinetic_translational += 0.5 * model.mass[p] * v.squaredNorm();
-    e.kinetic_rotational += 0.5 * model.inertia[p] * w.squaredNorm();
+    const Vec3& v = s.velocity[p];
+    const Vec3& w = s.angular_velocity[p];
+    e.kinetic_translational += 0.5 * model.mass[p] * v.dot(v - dt * model.inv_mass[p] * s.force[p]);
+    e.kinetic_rotational += 0.5 * model.inertia[p] * w.dot(w - dt * model.inv_inertia[p] * s.torque[p]);
   }
   const Contacts& c = s.contacts;
   for (std::size_t k = 0; k < c.size(); ++k) {

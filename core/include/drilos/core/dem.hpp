@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products on Vec3
 
 #include "drilos/base/h5.hpp"
 #include "drilos/core/packing_data.hpp"
@@ -281,6 +282,8 @@ double critical_time_step(const Model& model, const State& state);
 double unbalanced_force_ratio(const Model& model, const State& state);
 
 struct Energies {
+  // At the last force evaluation t; kinetic terms as ½ m v(t − dt/2)·v(t + dt/2), the
+  // leapfrog energy (exactly conserved for linear forces, undamped)
   double kinetic_translational = 0.0;  // Σ ½ m v² [J]
   double kinetic_rotational = 0.0;     // Σ ½ I ω² [J]
   double elastic_normal = 0.0;         // Σ ½ kn D² over touching contacts and walls [J]
