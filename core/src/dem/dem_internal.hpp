@@ -18,8 +18,13 @@ inline constexpr std::size_t kBlock = 256;
 
 inline std::size_t n_blocks(std::size_t n) { return (n + kBlock - 1) / kBlock; }
 
+// Threads of the parallel loops: the setting, or (0 = auto) all of them but no more than one
+// per ~2000 particles (fork/join costs more than it saves on small systems). Results do not
+// depend on it.
 inline int thread_count(const Model& model) {
-  return model.settings.n_threads > 0 ? model.settings.n_threads : omp_get_max_threads();
+  if (model.settings.n_threads > 0) return model.settings.n_threads;
+  const int by_size = static_cast<int>(model.n_particles / 2048) + 1;
+  return by_size < omp_get_max_threads() ? by_size : omp_get_max_threads();
 }
 
 // Internal contact flags beyond the public ones (cleared by the crack pass).
