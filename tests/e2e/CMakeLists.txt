@@ -24,3 +24,11 @@ add_test(NAME simulate.error_unknown_key
   COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --config '${SIM_DATA}/typo.toml' --out '${SIM_OUT}/bad4'; echo rc=$?")
 set_tests_properties(simulate.error_unknown_key PROPERTIES
   PASS_REGULAR_EXPRESSION "error: .*typo.toml.*drainage.pc_stpe.*unknown key.*rc=1")
+
+# drilos-pack: the ci preset, determinism, and bad input (message, exit status, no output)
+foreach(case ok unknown_key mistyped bad_value no_preset)
+  add_test(NAME e2e.pack.${case}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pack_e2e.sh $<TARGET_FILE:drilos-pack> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/pack_${case} ${case})
+  set_tests_properties(e2e.pack.${case} PROPERTIES TIMEOUT 120 LABELS e2e)
+endforeach()
