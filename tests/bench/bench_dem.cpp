@@ -7,6 +7,8 @@
 //   build/release/tests/bench/bench_dem [n_particles] [n_steps] [--shuffle]
 #include <omp.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,10 +26,18 @@ using namespace drilos::core;
 namespace {
 
 struct Result {
-  double seconds = 0, contacts_per_step = 0, pairs = 0;
+  double seconds = 0, cpu_seconds = 0, contacts_per_step = 0, pairs = 0;
   std::int64_t rebuilds = 0, steps = 0;
   std::uint64_t hash = 0;
 };
+
+// CPU time of the process, all threads [s]: on a loaded machine, work per CPU-second is a
+// fairer per-core figure than work per wall-second.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::size_t touching(const State& s) {
   std::size_t n = 0;
@@ -53,11 +63,14 @@ Result run(const Packing& packing, int threads, std::int64_t n_steps) {
   steps(model, state, 20);  // warm-up (first touches, caches)
   const std::int64_t rebuilds0 = state.n_neighbour_rebuilds;
   const std::size_t c0 = touching(state);
+  const double c0_cpu = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   steps(model, state, n_steps);
   const auto t1 = std::chrono::steady_clock::now();
+  const double c1_cpu = process_cpu_seconds();
   Result r;
   r.seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.cpu_seconds = c1_cpu - c0_cpu;
   r.contacts_per_step = 0.5 * static_cast<double>(c0 + touching(state));
   r.pairs = static_cast<double>(state.contacts.size());
   r.rebuilds = state.n_neighbour_rebuilds - rebuilds0;
@@ -76,6 +89,11 @@ void report(const char* label, int threads, const Result& r, std::size_t n) {
               cups, per_core, per_core / 5e7, per_core / 5e6);
   std::printf("             particle-steps/s:  %.3e total, %.3e per core; state hash %016llx\n", psteps,
               psteps / threads, static_cast<unsigned long long>(r.hash));
+  const double cups_cpu = r.contacts_per_step * static_cast<double>(r.steps) / r.cpu_seconds;
+  std::printf("             per CPU-second (%.3f s CPU, %.0f %% of %d cores busy): %.3e contact updates/s "
+              "(%.2f x target), %.3e particle-steps/s\n",
+              r.cpu_seconds, 100.0 * r.cpu_seconds / (r.seconds * threads), threads, cups_cpu, cups_cpu / 5e7,
+              static_cast<double>(n) * static_cast<double>(r.steps) / r.cpu_seconds);
 }
 
 }  // namespace

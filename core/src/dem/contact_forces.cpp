@@ -82,12 +82,16 @@ void contact_forces(const Model& model, State& s) {
       const Vec3 xi = x[i], vi = v[i], wi = omega[i];
       const double ri = radius[i];
       const std::size_t row = static_cast<std::size_t>(material[i]) * nm;
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      double fix = 0.0, fiy = 0.0, fiz = 0.0, tix = 0.0, tiy = 0.0, tiz = 0.0;
+      const double xix = xi.x(), xiy = xi.y(), xiz = xi.z();
+      const double vix = vi.x(), viy = vi.y(), viz = vi.z();
+      const double wix = wi.x(), wiy = wi.y(), wiz = wi.z();
       for (std::int32_t kk = offset[i]; kk < offset[i + 1]; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
         const auto j = static_cast<std::size_t>(cj[k]);
-        const Vec3 d = x[j] - xi;
-        const double dist2 = d.squaredNorm();
+        const double* xj = x[j].data();
+        const double dx = xj[0] - xix, dy = xj[1] - xiy, dz = xj[2] - xiz;
+        const double dist2 = dx * dx + dy * dy + dz * dz;
         const double rj = radius[j];
         const double rsum = ri + rj;
         std::uint8_t fl = flags[k];
@@ -100,11 +104,13 @@ void contact_forces(const Model& model, State& s) {
           }
           continue;
         }
+        // Geometry: unit normal i → j, penetration δ, D = δ − δ0
         const double dist = std::sqrt(dist2);
-        const Vec3 nrm = d * (1.0 / dist);
+        const double inv = 1.0 / dist;
+        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
         const double pen = rsum - dist;
-        double d_rest = rest[k];
-        double big_d = pen - d_rest;  // D = δ − δ0
+        const double d_rest = rest[k];
+        const double big_d = pen - d_rest;
         const std::int32_t bond = cbond[k];
         // Re-bonding (optional): a broken bond whose spheres touch again, same strength
         if (rebond && !(fl & (kBonded | kBrokenBond)) && bond >= 0 && big_d > 0.0) {
@@ -115,7 +121,7 @@ void contact_forces(const Model& model, State& s) {
         bool bonded = fl & kBonded;
         const double fn = kn[k] * big_d;  // Fn = kn D, compression > 0
         // Tensile break: −Fn > Fn,max = σt A (JCFpm)
-        if (bonded && fn < 0.0 && -fn > bond_fn_max[bond]) {
+        if (bonded && -fn > bond_fn_max[bond]) {
           bonded = false;
           bond_broken[bond] = 1;
           fl = static_cast<std::uint8_t>((fl & ~kBonded) | kJustBrokeTensile);
@@ -129,28 +135,46 @@ void contact_forces(const Model& model, State& s) {
           rest[k] = pen > 0.0 ? pen : 0.0;
           continue;
         }
-        // Shear force: previous force carried into the new tangent plane (projection that
-        // keeps its magnitude) and turned with the mean spin about n, then the increment
-        // −ks vt dt of the relative tangential velocity at the contact
-        Vec3 fs = Vec3::Zero();
+        const double* wj = omega[j].data();
+        // Shear force: the previous force carried into the new tangent plane (its normal
+        // component Fs·n removed, its magnitude kept: scale 1/√(1 − ε), ε = (Fs·n)²/|Fs|², ≈ 1 + ε/2
+        // for the O(θ²) values of one step), turned by the mean spin about n
+        double fsx = 0.0, fsy = 0.0, fsz = 0.0;
         if (fl & kTouching) {
-          fs = shear[k];
-          const double mag2 = fs.squaredNorm();
+          fsx = shear[k].x(), fsy = shear[k].y(), fsz = shear[k].z();
+          const double mag2 = fsx * fsx + fsy * fsy + fsz * fsz;
           if (mag2 > 0.0) {
-            fs -= fs.dot(nrm) * nrm;
-            const double proj2 = fs.squaredNorm();
-            if (proj2 > 0.0) fs *= std::sqrt(mag2 / proj2);
-            const double twist = 0.5 * dt * nrm.dot(wi + omega[j]);
-            fs -= fs.cross(twist * nrm);
+            const double fs_n = fsx * nx + fsy * ny + fsz * nz;
+            const double eps = fs_n * fs_n / mag2;
+            const double scale = eps < 1e-6 ? 1.0 + 0.5 * eps : (eps < 1.0 ? 1.0 / std::sqrt(1.0 - eps) : 0.0);
+            fsx = (fsx - fs_n * nx) * scale;
+            fsy = (fsy - fs_n * ny) * scale;
+            fsz = (fsz - fs_n * nz) * scale;
+            const double th = 0.5 * dt * (nx * (wix + wj[0]) + ny * (wiy + wj[1]) + nz * (wiz + wj[2]));
+            const double cx = ny * fsz - nz * fsy, cy = nz * fsx - nx * fsz, cz = nx * fsy - ny * fsx;
+            fsx += th * cx;
+            fsy += th * cy;
+            fsz += th * cz;
           }
         }
-        const double arm_i = ri - 0.5 * pen, arm_j = rj - 0.5 * pen;  // centre → contact point
-        const Vec3 vrel = (v[j] - vi) - (arm_i * wi + arm_j * omega[j]).cross(nrm);
-        const Vec3 vt = vrel - vrel.dot(nrm) * nrm;
-        fs -= (ks[k] * dt) * vt;
+        // Increment −ks vt dt, vt the tangential velocity of j relative to i at the contact
+        // point: v_rel = (v_j − v_i) − (a_i ω_i + a_j ω_j) × n, arms a = R − δ/2 (the same
+        // arms as the torques: energy and angular momentum are conserved)
+        const double arm_i = ri - 0.5 * pen, arm_j = rj - 0.5 * pen;
+        const double* vj = v[j].data();
+        const double ox = arm_i * wix + arm_j * wj[0], oy = arm_i * wiy + arm_j * wj[1],
+                     oz = arm_i * wiz + arm_j * wj[2];
+        const double vrx = vj[0] - vix - (oy * nz - oz * ny);
+        const double vry = vj[1] - viy - (oz * nx - ox * nz);
+        const double vrz = vj[2] - viz - (ox * ny - oy * nx);
+        const double vn = vrx * nx + vry * ny + vrz * nz;
+        const double ksdt = ks[k] * dt;
+        fsx -= ksdt * (vrx - vn * nx);
+        fsy -= ksdt * (vry - vn * ny);
+        fsz -= ksdt * (vrz - vn * nz);
         // Mohr–Coulomb: |Fs| ≤ c A + Fn tan φ (bond), Fn tan φ (frictional)
         const std::size_t pair = row + static_cast<std::size_t>(material[j]);
-        const double fs2 = fs.squaredNorm();
+        const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
         if (bonded) {
           const double fs_max = bond_fs_coh[bond] + fn * tan_fric[pair];
           if (fs_max < 0.0 || fs2 > fs_max * fs_max) {
@@ -169,19 +193,30 @@ void contact_forces(const Model& model, State& s) {
         }
         if (!bonded) {
           const double fs_max = fn * ((fl & kBrokenBond) ? tan_res[pair] : tan_fric[pair]);
-          if (fs2 > fs_max * fs_max) fs *= fs_max / std::sqrt(fs2);  // sliding
+          if (fs2 > fs_max * fs_max) {  // sliding
+            const double slide = fs_max / std::sqrt(fs2);
+            fsx *= slide;
+            fsy *= slide;
+            fsz *= slide;
+          }
         }
-        // Force on j, reaction on i; torques (R − δ/2) n × (−F) on both (YADE JCFpm)
-        const Vec3 f = fn * nrm + fs;
-        const Vec3 tq = nrm.cross(fs);
-        fi -= f;
-        ti -= arm_i * tq;
-        f_out[k] = f;
-        t_out[k] = -arm_j * tq;
+        // Force on j, reaction on i; torques a n × (−F) on both (YADE JCFpm)
+        const double fx = fn * nx + fsx, fy = fn * ny + fsy, fz = fn * nz + fsz;
+        const double tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
+        fix -= fx;
+        fiy -= fy;
+        fiz -= fz;
+        tix -= arm_i * tqx;
+        tiy -= arm_i * tqy;
+        tiz -= arm_i * tqz;
+        f_out[k] = Vec3(fx, fy, fz);
+        t_out[k] = Vec3(-arm_j * tqx, -arm_j * tqy, -arm_j * tqz);
         fn_out[k] = fn;
-        shear[k] = fs;
+        shear[k] = Vec3(fsx, fsy, fsz);
         flags[k] = static_cast<std::uint8_t>(fl | kTouching);
       }
+      Vec3 fi(fix, fiy, fiz);
+      const Vec3 ti(tix, tiy, tiz);
       // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
       for (int q = 0; q < n_walls; ++q) {
         const ActiveWall& w = walls[q];
