@@ -43,24 +43,26 @@ void contact_forces(const Model& model, State& s) {
       walls[n_walls++] = {w, wall_axis(w), wall_inward(w), s.walls[static_cast<std::size_t>(w)].position_m};
 
   // Raw views of the hot arrays
-  const Vec3* x = s.position.data();
-  const Vec3* v = s.velocity.data();
-  const Vec3* omega = s.angular_velocity.data();
-  Vec3* force = s.force.data();
-  Vec3* torque = s.torque.data();
-  const double* radius = model.radius.data();
-  const std::int32_t* material = model.material.data();
-  const std::int32_t* offset = c.offset.data();
-  const std::int32_t* cj = c.j.data();
-  const std::int32_t* cbond = c.bond.data();
-  std::uint8_t* flags = c.flags.data();
-  Vec3* shear = c.shear_force.data();
-  double* rest = c.rest_penetration.data();
-  const double* kn = c.kn.data();
-  const double* ks = c.ks.data();
-  double* fn_out = c.normal_force.data();
-  Vec3* f_out = c.force.data();
-  Vec3* t_out = c.torque_j.data();
+  // (restrict: the arrays never overlap; lets the compiler keep loads ahead of the byte
+  // stores to the flags)
+  const Vec3* __restrict x = s.position.data();
+  const Vec3* __restrict v = s.velocity.data();
+  const Vec3* __restrict omega = s.angular_velocity.data();
+  Vec3* __restrict force = s.force.data();
+  Vec3* __restrict torque = s.torque.data();
+  const double* __restrict radius = model.radius.data();
+  const std::int32_t* __restrict material = model.material.data();
+  const std::int32_t* __restrict offset = c.offset.data();
+  const std::int32_t* __restrict cj = c.j.data();
+  const std::int32_t* __restrict cbond = c.bond.data();
+  std::uint8_t* __restrict flags = c.flags.data();
+  Vec3* __restrict shear = c.shear_force.data();
+  double* __restrict rest = c.rest_penetration.data();
+  const double* __restrict kn = c.kn.data();
+  const double* __restrict ks = c.ks.data();
+  double* __restrict fn_out = c.normal_force.data();
+  Vec3* __restrict f_out = c.force.data();
+  Vec3* __restrict t_out = c.torque_j.data();
   const double* tan_fric = model.pair_tan_friction.data();
   const double* tan_res = model.pair_tan_residual.data();
   const double* bond_fn_max = model.bond_tensile_force.data();
@@ -86,7 +88,8 @@ void contact_forces(const Model& model, State& s) {
       const double xix = xi.x(), xiy = xi.y(), xiz = xi.z();
       const double vix = vi.x(), viy = vi.y(), viz = vi.z();
       const double wix = wi.x(), wiy = wi.y(), wiz = wi.z();
-      for (std::int32_t kk = offset[i]; kk < offset[i + 1]; ++kk) {
+      const std::int32_t k_end = offset[i + 1];
+      for (std::int32_t kk = offset[i]; kk < k_end; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
         const auto j = static_cast<std::size_t>(cj[k]);
         const double* xj = x[j].data();

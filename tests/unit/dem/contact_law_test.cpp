@@ -289,3 +289,37 @@ TEST(ContactLaw, ObliqueImpactConservesLinearAndAngularMomentum) {
   // arms match the moment arms (round-off only)
   EXPECT_LT((ang1 - ang0).norm(), 1e-10 * ang0.norm());
 }
+
+TEST(ContactLaw, BrokenBondReformsOnRecontactOnlyWhenRebondingIsOn) {
+  // Break a bond in tension, bring the spheres back into contact: with rebond the bond is
+  // intact again and holds tension up to the same σt A; without, it stays a plain contact.
+  const double sigma_t = 1000.0;
+  const double kn = kE * kR, fn_max = sigma_t * std::numbers::pi * kR * kR;
+  for (bool rebond : {false, true}) {
+    BondedPair b = bonded_pair(2 * kR, material(sigma_t));
+    DemSettings set = undamped(1e-7);
+    set.rebond = rebond;
+    b.model = make_model(b.packing, {material(sigma_t)}, set);
+    b.state = make_state(b.model, b.packing);
+    test::walls_off(b.state);
+    evaluate_at(b, 2 * kR + 1.01 * fn_max / kn);  // break in tension
+    ASSERT_EQ(b.state.bond_broken[0], 1);
+    evaluate_at(b, 2 * kR + 3.0 * fn_max / kn);   // apart
+    evaluate_at(b, 2 * kR - 1e-9);                // touching again
+    EXPECT_EQ(b.state.bond_broken[0], rebond ? 0 : 1) << "rebond " << rebond;
+    // pulled to 0.9 σt A in tension (from the new rest state, touching)
+    b.state.position[1] = Vec3(2 * kR + 0.9 * fn_max / kn, 0, 0);
+    contact_forces(b.model, b.state);
+    if (rebond) {
+      EXPECT_EQ(b.state.bond_broken[0], 0);
+      EXPECT_NEAR(b.state.force[1].x() / (-0.9 * fn_max), 1.0, 1e-3) << "the re-formed bond pulls back";
+      b.state.position[1] = Vec3(2 * kR + 1.01 * fn_max / kn, 0, 0);
+      contact_forces(b.model, b.state);
+      EXPECT_EQ(b.state.bond_broken[0], 1) << "and breaks again at the same strength";
+      EXPECT_EQ(b.state.cracks.size(), 2u);
+    } else {
+      EXPECT_EQ(b.state.force[1].norm(), 0.0) << "no cohesion without re-bonding";
+      EXPECT_EQ(b.state.cracks.size(), 1u);
+    }
+  }
+}
