@@ -7,3 +7,7 @@ function(drilos_add_bench)
   target_compile_definitions(${B_NAME} PRIVATE
     DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRILOS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endfunction()
+
+# --- observables (branch obs) ---
+drilos_add_bench(NAME bench_observables SOURCES bench_observables.cpp LIBS drilos::core)
+# --- end observables ---

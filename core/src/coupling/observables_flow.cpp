@@ -13,11 +13,11 @@
 #include <numbers>
 #include <string>
 
-#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include "drilos/base/error.hpp"
+#include "coupling/observables_amg.hpp"
 #include "drilos/core/observables.hpp"
 
 namespace drilos::core {
@@ -95,13 +95,13 @@ struct PermeabilityWorkspace {
   std::vector<std::int32_t> adj_start, adj;  // CSR adjacency of the open subgraph
   std::vector<std::int32_t> unknown;         // pore → unknown index; kInlet/kOutlet/kOff
   std::vector<std::int32_t> stack;
+  std::vector<std::uint8_t> reach;           // bit 1: joined to the inlet, bit 2: to the outlet
   std::vector<double> conductance;           // [m³ Pa⁻¹ s⁻¹] per throat (0 if closed)
   std::vector<Eigen::Triplet<double>> triplets;
   Eigen::VectorXd rhs, p;
   SpMat matrix;
   Eigen::SimplicialLDLT<SpMat> ldlt;
-  Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper,
-                           Eigen::IncompleteCholesky<double>> cg;
+  detail::AmgPcg amg;
 };
 
 PermeabilityWorkspaceHandle::PermeabilityWorkspaceHandle() : ws(new PermeabilityWorkspace) {}
@@ -145,42 +145,41 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
 
   // Face pores hold Dirichlet pressures (inlet wins if a pore touches both faces)
   w.unknown.assign(n, kOff);
-  w.stack.clear();
   for (std::size_t i = 0; i < n; ++i) {
     if (!open[i]) continue;
     if (g.pore_faces[i] & lo_bit) {
       w.unknown[i] = kInlet;
-      w.stack.push_back(static_cast<std::int32_t>(i));
     } else if (g.pore_faces[i] & hi_bit) {
       w.unknown[i] = kOutlet;
     }
   }
 
-  // Pores reached from the inlet through open throats: interior ones become unknowns
-  int n_unknowns = 0;
-  {
-    std::vector<std::int32_t>& st = w.stack;
-    std::size_t head = 0;  // st is used as a FIFO: entries before head are done
-    // visited: inlet (−2), unknown (>= 0) or reached outlet (encoded −4)
-    constexpr std::int32_t kOutletReached = -4;
-    while (head < st.size()) {
-      const std::int32_t i = st[head++];
-      for (std::int32_t e = w.adj_start[static_cast<std::size_t>(i)];
-           e < w.adj_start[static_cast<std::size_t>(i) + 1]; ++e) {
-        const std::int32_t j = w.adj[2 * static_cast<std::size_t>(e)];
-        std::int32_t& uj = w.unknown[static_cast<std::size_t>(j)];
-        if (uj == kOff) {
-          uj = n_unknowns++;
-          st.push_back(j);
-        } else if (uj == kOutlet) {
-          uj = kOutletReached;
-          out.percolating = true;
+  // Interior pores reached from both faces through interior pores carry the flow: they are
+  // the unknowns. A region joined to one face only sits at that face's pressure (no flux).
+  w.reach.assign(n, 0);
+  auto sweep = [&](std::int32_t seed_tag, std::uint8_t bit) {
+    w.stack.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (w.unknown[i] == seed_tag) w.stack.push_back(static_cast<std::int32_t>(i));
+    while (!w.stack.empty()) {
+      const auto i = static_cast<std::size_t>(w.stack.back());
+      w.stack.pop_back();
+      for (std::int32_t e = w.adj_start[i]; e < w.adj_start[i + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(w.adj[2 * static_cast<std::size_t>(e)]);
+        if (w.unknown[j] == kOff && !(w.reach[j] & bit)) {
+          w.reach[j] |= bit;
+          w.stack.push_back(static_cast<std::int32_t>(j));
+        } else if (bit == 1 && w.unknown[j] == kOutlet) {
+          out.percolating = true;  // an inlet region touches an outlet pore
         }
       }
     }
-    for (std::int32_t& u : w.unknown)
-      if (u == kOutletReached) u = kOutlet;
-  }
+  };
+  sweep(kInlet, 1);
+  sweep(kOutlet, 2);
+  int n_unknowns = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (w.reach[i] == 3) w.unknown[i] = n_unknowns++;
   out.n_unknowns = n_unknowns;
   if (!out.percolating) return out;
 
@@ -211,7 +210,7 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
     w.matrix.resize(n_unknowns, n_unknowns);
     w.matrix.setFromTriplets(w.triplets.begin(), w.triplets.end());
     const bool direct = s.solver == FlowSolver::kCholesky ||
-                        (s.solver == FlowSolver::kAuto && n_unknowns <= 200000);
+                        (s.solver == FlowSolver::kAuto && n_unknowns <= 10000);
     if (direct) {
       w.ldlt.compute(w.matrix);
       if (w.ldlt.info() != Eigen::Success)
@@ -220,21 +219,23 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
                     "), expected a positive definite network matrix");
       w.p = w.ldlt.solve(w.rhs);
     } else {
-      w.cg.setTolerance(s.cg_tolerance);
-      w.cg.setMaxIterations(std::max(1000, 4 * n_unknowns));
-      w.cg.compute(w.matrix);
-      w.p = w.cg.solve(w.rhs);
-      if (w.cg.info() != Eigen::Success)
-        throw Error("directional_permeability: conjugate gradients did not converge (" +
-                    std::to_string(w.cg.iterations()) + " iterations, error " +
-                    std::to_string(w.cg.error()) + "), expected relative residual < " +
-                    std::to_string(s.cg_tolerance));
+      // Conjugate gradients with an algebraic multigrid preconditioner
+      w.amg.setup(w.matrix);
+      const int max_it = std::max(200, n_unknowns / 10);
+      const int iterations = w.amg.solve(w.rhs, w.p, s.cg_tolerance, max_it);
+      if (iterations < 0)
+        throw Error("directional_permeability: AMG-preconditioned conjugate gradients did not "
+                    "converge in " + std::to_string(max_it) + " iterations (relative residual " +
+                    std::to_string(w.amg.last_residual()) + ", axis " + std::to_string(axis) +
+                    "), expected < " + std::to_string(s.cg_tolerance));
+      out.iterations = iterations;
     }
     const double bn = w.rhs.norm();
     out.residual = bn > 0.0 ? (w.matrix * w.p - w.rhs).norm() / bn : 0.0;
   }
 
-  // Fluxes leaving the inlet pores and entering the outlet pores
+  // Fluxes leaving the inlet pores and entering the outlet pores (a region joined to one
+  // face only, kOff, sits at that face's pressure: its throats carry nothing)
   auto pressure = [&](std::int32_t u) {
     return u >= 0 ? w.p[u] : (u == kInlet ? dp : 0.0);
   };
@@ -243,6 +244,7 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
     if (gt == 0.0) continue;
     const std::int32_t ui = w.unknown[static_cast<std::size_t>(g.throat_pores[t][0])];
     const std::int32_t uj = w.unknown[static_cast<std::size_t>(g.throat_pores[t][1])];
+    if (ui == kOff || uj == kOff) continue;
     if ((ui == kInlet) != (uj == kInlet)) {
       const double q = gt * (pressure(ui) - pressure(uj));
       out.inflow += ui == kInlet ? q : -q;
@@ -252,6 +254,14 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
       out.outflow += uj == kOutlet ? q : -q;
     }
   }
+
+  // Mass conservation check of the solution
+  out.imbalance = out.inflow > 0.0 ? std::abs(out.inflow - out.outflow) / out.inflow : 0.0;
+  if (!(out.imbalance <= s.max_imbalance))
+    throw Error("directional_permeability: inflow " + std::to_string(out.inflow) +
+                " m³/s and outflow " + std::to_string(out.outflow) + " m³/s differ by " +
+                std::to_string(out.imbalance) + " (axis " + std::to_string(axis) +
+                "), expected < max_imbalance = " + std::to_string(s.max_imbalance));
 
   // Darcy: k = Q μ L / (A ΔP)
   const Vec3 size = box_hi - box_lo;

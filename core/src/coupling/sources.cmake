@@ -5,6 +5,7 @@ list(APPEND DRILOS_CORE_SOURCES)
 list(APPEND DRILOS_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/observables_surface.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observables_flow.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/observables_amg.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observables_section.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observables_stats.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observables_vtk.cpp)

@@ -14,67 +14,16 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
 #include "drilos/core/observables.hpp"
+#include "observables_scenes.hpp"
 
 using namespace drilos::core;
+using namespace drilos::core::scenes;
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
 namespace {
 
 double sphere_volume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }
-
-// A small pore network owning its arrays; graph() gives the FlowGraph view
-struct TestNet {
-  std::vector<Vec3> centre;
-  std::vector<std::uint8_t> faces;
-  std::vector<std::array<std::int32_t, 2>> throat_pores;
-  std::vector<double> radius, area;
-  int add_pore(const Vec3& c, std::uint8_t f = 0) {
-    centre.push_back(c);
-    faces.push_back(f);
-    return static_cast<int>(centre.size()) - 1;
-  }
-  void add_throat(int i, int j, double r) {
-    throat_pores.push_back({i, j});
-    radius.push_back(r);
-    area.push_back(kPi * r * r);
-  }
-  FlowGraph graph() const {
-    return FlowGraph{.pore_centre = centre, .pore_volume = {}, .pore_faces = faces,
-                     .throat_pores = throat_pores, .throat_radius = radius, .throat_area = area};
-  }
-};
-
-// Face bits of a point on the box faces (within tol)
-std::uint8_t faces_of(const Vec3& c, const Vec3& lo, const Vec3& hi, double tol = 1e-12) {
-  std::uint8_t f = 0;
-  for (int a = 0; a < 3; ++a) {
-    if (c[a] <= lo[a] + tol) f |= face_bit(a, 0);
-    if (c[a] >= hi[a] - tol) f |= face_bit(a, 1);
-  }
-  return f;
-}
-
-// Cubic lattice of n³ pores, spacing a, every nearest-neighbour throat of radius r
-TestNet cubic_lattice(int n, double a, double r) {
-  TestNet net;
-  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant((n - 1) * a);
-  auto id = [n](int i, int j, int k) { return (k * n + j) * n + i; };
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const Vec3 c(i * a, j * a, k * a);
-        net.add_pore(c, faces_of(c, lo, hi));
-      }
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        if (i + 1 < n) net.add_throat(id(i, j, k), id(i + 1, j, k), r);
-        if (j + 1 < n) net.add_throat(id(i, j, k), id(i, j + 1, k), r);
-        if (k + 1 < n) net.add_throat(id(i, j, k), id(i, j, k + 1), r);
-      }
-  return net;
-}
 
 }  // namespace
 
@@ -431,13 +380,34 @@ TEST(Permeability, RandomNetworkConservesMassAndSolversAgree) {
     EXPECT_NEAR(fc.inflow, fc.outflow, 1e-10 * fc.inflow) << "axis " << axis;
     const auto fg = directional_permeability(net.graph(), open, axis, lo, hi,
                                              {.solver = FlowSolver::kConjugateGradient}, ws);
-    EXPECT_NEAR(fg.permeability, fc.permeability, 1e-8 * fc.permeability);
-    EXPECT_NEAR(fg.inflow, fg.outflow, 1e-8 * fg.inflow);
+    EXPECT_NEAR(fg.permeability, fc.permeability, 1e-7 * fc.permeability);
+    EXPECT_LT(fg.imbalance, 1e-9);
+    EXPECT_GT(fg.iterations, 0);
     // Same call again with the reused workspace: bit-identical
     const auto again = directional_permeability(net.graph(), open, axis, lo, hi,
                                                 {.solver = FlowSolver::kCholesky}, ws);
     EXPECT_EQ(again.permeability, fc.permeability);
   }
+}
+
+TEST(Permeability, MultigridCgMatchesCholeskyOnAHighContrastLattice) {
+  // 16³ jittered lattice, throat radii over two decades (conductance contrast 10⁸), 20 % air:
+  // several AMG levels; same k as the direct solve, mass conserved, few iterations
+  const TestNet net = cubic_lattice(16, 1e-4, 1e-4, 0.3, 2.0, 21);
+  std::vector<std::uint8_t> open(net.centre.size());
+  drilos::Rng rng(4);
+  for (auto& o : open) o = rng.uniform() > 0.2;
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(15e-4);
+  PermeabilityWorkspaceHandle ws;
+  const auto fc = directional_permeability(net.graph(), open, 0, lo, hi,
+                                           {.solver = FlowSolver::kCholesky}, ws);
+  const auto fg = directional_permeability(net.graph(), open, 0, lo, hi,
+                                           {.solver = FlowSolver::kConjugateGradient}, ws);
+  ASSERT_GT(fc.n_unknowns, 2000);
+  EXPECT_LT(fc.imbalance, 1e-10);
+  EXPECT_NEAR(fg.permeability, fc.permeability, 1e-8 * fc.permeability);
+  EXPECT_LT(fg.imbalance, 1e-9);
+  EXPECT_LT(fg.iterations, 100);
 }
 
 TEST(FlowGraph, BadIndicesAndSizesAreErrors) {

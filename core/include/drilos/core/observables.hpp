@@ -190,14 +190,19 @@ enum class Conductance {
   kInscribedPoiseuille,  // g = π r⁴ / (8 μ L), r the throat inscribed radius
   kVoidAreaPoiseuille,   // g = A_void r² / (8 μ L) (YADE form with r_h → inscribed r)
 };
+// kCholesky: Eigen SimplicialLDLT (AMD ordering), exact to round-off, cost ~ n² on 3D
+// networks. kConjugateGradient: CG preconditioned by aggregation AMG (one V-cycle, symmetric
+// Gauss–Seidel), ~n^1.25; Jacobi or incomplete-Cholesky CG stall on the 10⁸ conductance
+// contrast of real networks (measured 20× slower than LDLT at 6000 pores).
 enum class FlowSolver { kAuto, kCholesky, kConjugateGradient };
 
 struct PermeabilitySettings {
   double viscosity = 1.0e-3;  // [Pa s] water, 20 °C
   double pressure_drop = 1.0; // [Pa] imposed between the two faces (k does not depend on it)
   Conductance conductance = Conductance::kInscribedPoiseuille;
-  FlowSolver solver = FlowSolver::kAuto;  // kAuto: Cholesky up to 200 000 unknowns
+  FlowSolver solver = FlowSolver::kAuto;  // kAuto: Cholesky up to 10 000 unknowns, else AMG-CG
   double cg_tolerance = 1e-12;            // relative residual for conjugate gradients
+  double max_imbalance = 1e-6;            // |Q_in − Q_out| / Q_in above this is an error
   double min_length = 1e-12;              // [m] floor on the pore-centre distance L
 };
 
@@ -208,6 +213,8 @@ struct AxisFlow {
   int n_unknowns = 0;         // interior pores solved for
   bool percolating = false;   // a water path joins the two faces
   double residual = 0.0;      // relative residual ‖A p − b‖ / ‖b‖ of the solve
+  int iterations = 0;         // conjugate-gradient iterations (0 for the direct solve)
+  double imbalance = 0.0;     // |Q_in − Q_out| / Q_in: mass conservation of the solution
 };
 
 struct PermeabilityWorkspace;  // buffers reused between calls (defined in the source)
