@@ -166,10 +166,14 @@ ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 
   // Widest gap between two circles of the facet
   double g_max = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k) g_max = std::max(g_max, f.d[k] - f.r[(k + 1) % 3] - f.r[(k + 2) % 3]);
-  // Inscribed circle; when it does not exist inside the triangle (collinear or very obtuse
-  // facets) the widest gap bounds the opening
+  // Inscribed circle; when none is centred inside the triangle (slivers, collinear facets)
+  // the opening is bounded by half the widest gap and by the triangle's own incircle
+  // (2 area / perimeter): a sliver is nearly closed, an exactly collinear facet closed
   double r_ins = inscribed_circle(f);
-  if (!(r_ins > 0.0)) r_ins = g_max > 0.0 ? 0.5 * g_max : 0.0;
+  if (!(r_ins > 0.0)) {
+    const double incircle = 2.0 * f.area / (f.d[0] + f.d[1] + f.d[2]);
+    r_ins = g_max > 0.0 && incircle > 0.0 ? std::min(0.5 * g_max, incircle) : 0.0;
+  }
   out.inscribed = r_ins;
   if (!(r_ins > 0.0)) return out;  // closed by overlaps
   // Void area without lens corrections (they cancel between void and corners in A_NW)

@@ -15,6 +15,7 @@
 // CGAL's TDS trips GCC's flow-based null-dereference check when inlined (false positive).
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Random.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
@@ -374,6 +375,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
       c += rf * ctx.wall[f].outward();
       pts.emplace_back(WPoint(BPoint(c.x(), c.y(), c.z()), rf * rf), face_vertex_id(f));
     }
+    // CGAL's spatial sort shuffles with its default random generator: reseed it so the
+    // triangulation (and every index below) depends on the input only
+    CGAL::get_default_random() = CGAL::Random(0);
     tri->rt.insert(pts.begin(), pts.end());
   }
   RT& rt = tri->rt;
@@ -470,13 +474,13 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
 
-  // Throats: finite facets between two pores
+  // Throats: facets between two pores, each listed once from its lower-index pore (CGAL's
+  // facet iterator picks the side by memory address, which is not reproducible)
   std::vector<std::pair<RT::Cell_handle, int>> facets;
-  for (auto f = rt.finite_facets_begin(); f != rt.finite_facets_end(); ++f) {
-    const auto c = f->first;
-    const auto c2 = c->neighbor(f->second);
-    if (c->info() < 0 || c2->info() < 0) continue;
-    facets.emplace_back(c, f->second);
+  for (std::int32_t p = 0; p < n_pores; ++p) {
+    const auto c = pore_cell[p];
+    for (int i = 0; i < 4; ++i)
+      if (c->neighbor(i)->info() > p) facets.emplace_back(c, i);
   }
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
@@ -532,6 +536,8 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
   if (!network.triangulation) return -1;
+  for (int a = 0; a < 3; ++a)
+    if (!(point[a] >= network.box_lo[a] && point[a] <= network.box_hi[a])) return -1;
   const RT& rt = network.triangulation->rt;
   const auto c = rt.locate(WPoint(BPoint(point.x(), point.y(), point.z()), 0.0));
   if (rt.is_infinite(c)) return -1;
@@ -547,6 +553,9 @@ std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::ve
   RT::Cell_handle hint;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3& p = points[i];
+    bool in_box = true;
+    for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
+    if (!in_box) continue;
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
     hint = c;
     out[i] = rt.is_infinite(c) ? -1 : c->info();
