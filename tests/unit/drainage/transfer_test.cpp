@@ -1,0 +1,130 @@
+// Phase transfer between meshes and the fluid forces of a drainage state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "../../support/random_packing.hpp"
+#include "drilos/core/drainage.hpp"
+
+using namespace drilos::core;
+
+namespace {
+const drilos::test::RsaPacking& packing() {
+  static const auto pk = drilos::test::rsa_packing(400, 40e-6, 120e-6, 0.30, 21, 0);
+  return pk;
+}
+// A drained state half way through the drainage
+struct Drained {
+  PoreNetwork net;
+  DrainageState state;
+};
+Drained drained_to(double pc_max) {
+  const auto& pk = packing();
+  Drained d{build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi), {}};
+  const DrainageSettings s;
+  d.state = saturated_state(d.net, s);
+  for (const double pc : s.pc_steps)
+    if (pc <= pc_max) invade(d.net, d.state, pc, s);
+  return d;
+}
+}  // namespace
+
+TEST(PhaseTransfer, SameMeshKeepsEveryPhaseAndTrap) {
+  const auto d = drained_to(1500.0);
+  const DrainageSettings s;
+  const double sw = saturation(d.net, d.state, s);
+  ASSERT_GT(sw, 0.05);
+  ASSERT_LT(sw, 0.95);
+  const auto& pk = packing();
+  const auto again = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
+  EXPECT_EQ(transfer_phases(d.net, d.state, again), d.state.phase);
+  const auto st = transfer_state(d.net, d.state, again, s);
+  EXPECT_EQ(st.phase, d.state.phase);
+  EXPECT_EQ(st.trapped, d.state.trapped);
+  EXPECT_EQ(st.trap_pc, d.state.trap_pc);
+  EXPECT_DOUBLE_EQ(st.pc, d.state.pc);
+}
+
+TEST(PhaseTransfer, SmallParticleMotionKeepsTheSaturationAndTheReservoirs) {
+  const auto d = drained_to(1500.0);
+  const DrainageSettings s;
+  const auto& pk = packing();
+  // Move every particle by up to 2 % of its radius
+  drilos::Rng rng(4);
+  auto moved = pk.position;
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      moved[i][a] = std::clamp(moved[i][a] + 0.02 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[a], pk.box_hi[a]);
+  const auto net2 = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi);
+  const auto st = transfer_state(d.net, d.state, net2, s);
+  EXPECT_NEAR(saturation(net2, st, s), saturation(d.net, d.state, s), 0.03);
+  // Each new pore has the phase of the old pore holding its centre (reservoirs excepted)
+  std::int64_t same = 0, counted = 0;
+  for (std::int32_t p = 0; p < net2.n_pores(); ++p) {
+    if (net2.pore_faces[p] & face_bit(s.air_face)) { EXPECT_EQ(st.phase[p], kAir); continue; }
+    if (net2.pore_faces[p] & face_bit(s.water_face)) { EXPECT_EQ(st.phase[p], kWater); continue; }
+    const auto o = locate_pore(d.net, net2.pore_centre[p]);
+    ASSERT_GE(o, 0);
+    ++counted;
+    same += st.phase[p] == d.state.phase[o];
+  }
+  EXPECT_EQ(same, counted);
+  // Continuing the drainage on the new mesh still never raises the saturation
+  auto st2 = st;
+  double last = saturation(net2, st2, s);
+  for (const double pc : {1550.0, 2000.0, 4000.0}) {
+    const auto r = invade(net2, st2, pc, s);
+    EXPECT_LE(r.saturation, last + 1e-15);
+    last = r.saturation;
+  }
+}
+
+TEST(FluidForces, AllWaterAtOnePressureGivesNoNetForce) {
+  auto d = drained_to(0.0);
+  std::fill(d.state.phase.begin(), d.state.phase.end(), kWater);
+  std::fill(d.state.trapped.begin(), d.state.trapped.end(), 0);
+  d.state.pc = 3000.0;
+  std::vector<Vec3> f;
+  fluid_forces(d.net, d.state, f);
+  const auto& pk = packing();
+  for (std::size_t i = 0; i < f.size(); ++i)
+    EXPECT_LT(f[i].norm(), 1e-9 * 3000.0 * std::numbers::pi * pk.radius[i] * pk.radius[i]);
+}
+
+TEST(FluidForces, ParticlesAndWallsBalanceAcrossInteriorMenisci) {
+  // An air bubble in the middle of the box, water at −pc around it: pressure and meniscus
+  // forces on the grains and the walls must add up to zero (the fluids are in equilibrium)
+  auto d = drained_to(0.0);
+  const auto& pk = packing();
+  const Vec3 mid = 0.5 * (pk.box_lo + pk.box_hi);
+  const double R = 0.25 * (pk.box_hi - pk.box_lo).minCoeff();
+  for (std::int32_t p = 0; p < d.net.n_pores(); ++p) {
+    d.state.phase[p] = (d.net.pore_centre[p] - mid).norm() < R ? kAir : kWater;
+    d.state.trapped[p] = 0;
+  }
+  d.state.pc = 2000.0;
+  std::int64_t interfaces = 0;
+  for (std::int32_t t = 0; t < d.net.n_throats(); ++t) {
+    const auto [a, b] = d.net.throat_pores[t];
+    if (d.state.phase[a] == d.state.phase[b]) continue;
+    ++interfaces;
+    for (const auto v : d.net.throat_vertex[t]) ASSERT_FALSE(is_face_vertex(v));
+  }
+  ASSERT_GT(interfaces, 20);
+  std::vector<Vec3> f;
+  std::array<Vec3, 6> wall{};
+  fluid_forces(d.net, d.state, f, &wall);
+  Vec3 total = Vec3::Zero();
+  double scale = 0.0;
+  for (const auto& fi : f) { total += fi; scale += fi.norm(); }
+  for (const auto& w : wall) { total += w; scale += w.norm(); }
+  EXPECT_LT(total.norm(), 1e-9 * scale);
+  // The grains at the bubble's surface are pulled outwards, towards the water
+  double radial = 0.0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const Vec3 r = pk.position[i] - mid;
+    if (std::abs(r.norm() - R) < 1.5e-4) radial += f[i].dot(r.normalized());
+  }
+  EXPECT_GT(radial, 0.0);
+}
