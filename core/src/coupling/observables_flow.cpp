@@ -26,7 +26,8 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
 
-// Pore → (neighbour, throat) lists over throats whose two pores are open (CSR, reused)
+// Pore → (neighbour, throat) lists over open throats (radius > 0) whose two pores are open
+// (CSR, reused)
 void build_adjacency(const FlowGraph& g, std::span<const std::uint8_t> open,
                      std::vector<std::int32_t>& start, std::vector<std::int32_t>& adj) {
   const std::size_t n = g.n_pores(), m = g.n_throats();
@@ -35,7 +36,7 @@ void build_adjacency(const FlowGraph& g, std::span<const std::uint8_t> open,
   start.assign(n + 1, 0);
   for (std::size_t t = 0; t < m; ++t) {
     const std::int32_t i = g.throat_pores[t][0], j = g.throat_pores[t][1];
-    if (!is_open(i) || !is_open(j) || i == j) continue;
+    if (!is_open(i) || !is_open(j) || i == j || !(g.throat_radius[t] > 0.0)) continue;
     ++start[static_cast<std::size_t>(i) + 1];
     ++start[static_cast<std::size_t>(j) + 1];
   }
@@ -49,7 +50,7 @@ void build_adjacency(const FlowGraph& g, std::span<const std::uint8_t> open,
   };
   for (std::size_t t = 0; t < m; ++t) {
     const std::int32_t i = g.throat_pores[t][0], j = g.throat_pores[t][1];
-    if (!is_open(i) || !is_open(j) || i == j) continue;
+    if (!is_open(i) || !is_open(j) || i == j || !(g.throat_radius[t] > 0.0)) continue;
     put(i, j, static_cast<std::int32_t>(t));
     put(j, i, static_cast<std::int32_t>(t));
   }
@@ -133,7 +134,7 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
   for (std::size_t t = 0; t < m; ++t) {
     const auto i = static_cast<std::size_t>(g.throat_pores[t][0]);
     const auto j = static_cast<std::size_t>(g.throat_pores[t][1]);
-    if (!open[i] || !open[j] || i == j) continue;
+    if (!open[i] || !open[j] || i == j || !(g.throat_radius[t] > 0.0)) continue;
     const double len = std::max(s.min_length, (g.pore_centre[i] - g.pore_centre[j]).norm());
     const double r = g.throat_radius[t];
     const double area = s.conductance == Conductance::kInscribedPoiseuille

@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 
+#include "drilos/core/pore_network.hpp"
+
 namespace drilos::core {
 
 using Vec3 = Eigen::Vector3d;
@@ -182,6 +184,16 @@ struct FlowGraph {
 };
 // Checks sizes and indices; throws drilos::Error naming the first bad entry.
 void validate(const FlowGraph& graph);
+// View of a PoreNetwork (no copy). Its pore_faces bits (face_bit(BoxFace)) are the same as
+// face_bit(axis, side) here; DrainageState::phase (kWater = 1, kAir = 0) is directly the
+// `open` mask of the water-filled network below.
+inline FlowGraph flow_graph_of(const PoreNetwork& net) {
+  return FlowGraph{.pore_centre = net.pore_centre, .pore_volume = net.pore_volume,
+                   .pore_faces = net.pore_faces, .throat_pores = net.throat_pores,
+                   .throat_radius = net.throat_radius, .throat_area = net.throat_area};
+}
+static_assert(face_bit(0, 0) == face_bit(kFaceXmin) && face_bit(0, 1) == face_bit(kFaceXmax) &&
+              face_bit(1, 0) == face_bit(kFaceYmin) && face_bit(2, 1) == face_bit(kFaceZmax));
 
 // =======================================================================================
 // 4. Directional permeability of the water-filled network (pore-network Stokes flow)
@@ -226,8 +238,8 @@ struct PermeabilityWorkspaceHandle {
   PermeabilityWorkspace* ws;
 };
 
-// Flow along `axis` through pores with open[i] != 0 (water-filled) and throats whose two
-// pores are open: pressure ΔP on the open pores touching the low face, 0 on those touching
+// Flow along `axis` through pores with open[i] != 0 (water-filled) and open throats
+// (radius > 0) whose two pores are open: pressure ΔP on the open pores touching the low face, 0 on those touching
 // the high face (a pore touching both is held at ΔP), mass balance Σ_j g_ij (p_i − p_j) = 0
 // in every other open pore connected to a face; open pores joined to no face carry no flow.
 // Q is the flux leaving the low-face pores. Throws drilos::Error if the solve fails.
@@ -254,8 +266,8 @@ struct TortuosityWorkspace {
   std::vector<std::pair<double, std::int32_t>> heap;
 };
 
-// Multi-source Dijkstra over pores with open[i] != 0 (empty span: all pores), edges = throats
-// between two open pores weighted by the distance between pore centres. The path starts on
+// Multi-source Dijkstra over pores with open[i] != 0 (empty span: all pores), edges = open
+// throats (radius > 0) between two open pores weighted by the distance between pore centres. The path starts on
 // the high face of `axis` (entry cost: face coordinate − centre coordinate of a pore touching
 // it) and ends on the low face (exit cost likewise), so a straight chain gives exactly 1.
 // τ = path length / (hi − lo)[axis].
