@@ -50,6 +50,15 @@ int main(int argc, char** argv) {
     TortuosityWorkspace tws;
     AxisFlow f{};
     for (FlowSolver solver : {FlowSolver::kCholesky, FlowSolver::kConjugateGradient}) {
+      // LDLT on 10⁵ pores takes ~20 s per axis: measured once, on the x axis only
+      if (solver == FlowSolver::kCholesky && n > 20) {
+        const double t = time_ms(1, [&] {
+          f = directional_permeability(g, open, 0, lo, hi, {.solver = solver}, pws);
+        });
+        std::printf("%-44s %10.2f %10.2f %8.2f   (x axis only, k_x %.3e m²)\n",
+                    "permeability x LDLT, 97336 pores", t, budget, t / budget, f.permeability);
+        continue;
+      }
       const double t = time_ms(3, [&] {
         for (int axis = 0; axis < 3; ++axis)
           f = directional_permeability(g, open, axis, lo, hi, {.solver = solver}, pws);
@@ -73,7 +82,7 @@ int main(int argc, char** argv) {
   for (int n : {1000, 100000}) {
     if (n > 1000 && !large) continue;
     const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(5e-3);
-    const SphereSet s = random_spheres(n, n == 1000 ? 150e-6 : 26e-6, lo, hi, n / 100);
+    const SphereSet s = random_spheres(n, n == 1000 ? 150e-6 : 26e-6, lo, hi, 0.5e-3);
     const double budget = kBudgetPerPoreMs * 6.0 * n;  // ~6 pores per sphere
     LaserLine line;
     char name[96];

@@ -73,21 +73,27 @@ inline TestNet cubic_lattice(int n, double a, double r, double jitter = 0.0,
   return net;
 }
 
-// n spheres of radius r ± 20 % at uniform random centres in [lo, hi] (overlaps allowed)
+// n spheres of radius r ± 20 % at uniform random centres in [lo, hi] (overlaps allowed);
+// aggregate = index of the cube of side `aggregate_size` [m] holding the centre (compact
+// aggregates, as after packing)
 struct SphereSet {
   std::vector<Vec3> position;
   std::vector<double> radius;
   std::vector<std::int32_t> aggregate, material;
 };
-inline SphereSet random_spheres(int n, double r, const Vec3& lo, const Vec3& hi, int n_aggregates,
-                                std::uint64_t seed = 3) {
+inline SphereSet random_spheres(int n, double r, const Vec3& lo, const Vec3& hi,
+                                double aggregate_size, std::uint64_t seed = 3) {
   SphereSet s;
   drilos::Rng rng(seed);
   for (int k = 0; k < n; ++k) {
     s.position.emplace_back(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()),
                             rng.uniform(lo.z(), hi.z()));
     s.radius.push_back(r * rng.uniform(0.8, 1.2));
-    s.aggregate.push_back(static_cast<std::int32_t>(rng.below(static_cast<std::uint64_t>(n_aggregates))));
+    const Vec3 q = (s.position.back() - lo) / aggregate_size;
+    const int nc = static_cast<int>(std::ceil((hi - lo).maxCoeff() / aggregate_size));
+    s.aggregate.push_back(static_cast<std::int32_t>(std::floor(q.x())) +
+                          nc * (static_cast<std::int32_t>(std::floor(q.y())) +
+                                nc * static_cast<std::int32_t>(std::floor(q.z()))));
     s.material.push_back(0);
   }
   return s;
