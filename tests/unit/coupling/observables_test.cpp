@@ -194,7 +194,19 @@ TEST(Porosity, SimpleCubicLatticeClippedAtFacesIsOneMinusPiOverSix) {
 // Cracks and speeds
 // =======================================================================================
 namespace {
-// A record with the DEM's field names and its own enum (as another module may define it)
+// The DEM's record layout (dem.hpp): mode enum, material, area_m2, and more fields
+enum class CrackMode : std::uint8_t { kTensile = 0, kShear = 1 };
+struct CrackRecord {
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  std::int32_t stage = 0;
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::Zero();
+  CrackMode mode = CrackMode::kTensile;
+  double area_m2 = 0.0;
+  std::int32_t material = 0;
+};
+// Another module's record: its own enum and a field named `area`
 enum class BreakMode : std::uint8_t { kTension, kShear };
 struct ForeignBreak {
   BreakMode mode;
@@ -209,7 +221,7 @@ TEST(CrackTally, CountsNewAndCumulativeByModeAndMaterial) {
     CrackRecord r;
     r.mode = m;
     r.material = mat;
-    r.area = a;
+    r.area_m2 = a;
     rec.push_back(r);
   };
   add(CrackMode::kTensile, 0, 1e-9);

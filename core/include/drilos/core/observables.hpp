@@ -93,27 +93,22 @@ PorosityResult porosity_in_box(std::span<const Vec3> position, std::span<const d
 // =======================================================================================
 // 3. Crack statistics and particle speeds
 // =======================================================================================
-enum class CrackMode : std::int32_t { kTensile = 0, kShear = 1 };
-
-// A broken bond, as the DEM records it (PHYSICS §2). Any struct with these fields works
-// with the templates below (the DEM's own record needs no conversion).
-struct CrackRecord {
-  double time = 0.0;          // [s] simulated time of the break
-  std::int32_t step = 0;      // pressure step index
-  std::int32_t stage = 0;     // DEM step within the pressure step
-  Vec3 point = Vec3::Zero();  // [m] contact point
-  Vec3 normal = Vec3::UnitZ();// [-] crack-plane normal
-  CrackMode mode = CrackMode::kTensile;
-  double area = 0.0;          // [m²] bond cross-section = crack surface
-  std::int32_t material = 0;  // kMatrix (0) or kCoating (1)
-};
-
+// Broken-bond records as the DEM writes them (dem.hpp CrackRecord: mode, material,
+// area_m2, ...). The tally reads only mode (0 tensile, 1 shear), material (0 matrix,
+// 1 coating) and the crack area [m²], named `area_m2` or `area`; no record type is defined
+// here, so the DEM's own vector is passed as it is.
 template <class R>
 concept CrackLike = requires(const R& r) {
   { static_cast<int>(r.mode) } -> std::convertible_to<int>;
   { static_cast<int>(r.material) } -> std::convertible_to<int>;
-  { static_cast<double>(r.area) } -> std::convertible_to<double>;
-};
+} && (requires(const R& r) { { static_cast<double>(r.area_m2) } -> std::convertible_to<double>; } ||
+      requires(const R& r) { { static_cast<double>(r.area) } -> std::convertible_to<double>; });
+
+template <CrackLike R>
+double crack_area(const R& r) {
+  if constexpr (requires { r.area_m2; }) return static_cast<double>(r.area_m2);
+  else return static_cast<double>(r.area);
+}
 
 // Counts by [mode][material] (mode 0 tensile, 1 shear; material 0 matrix, 1 coating).
 struct CrackCounts {
@@ -143,7 +138,7 @@ struct CrackTally {
       assert((m == 0 || m == 1) && (mat == 0 || mat == 1));
       const int mi = m == 0 ? 0 : 1, ti = mat == 0 ? 0 : 1;
       ++step.count[mi][ti];
-      step.area += static_cast<double>(r.area);
+      step.area += crack_area(r);
     }
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) cumulative.count[a][b] += step.count[a][b];
