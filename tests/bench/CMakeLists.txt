@@ -9,3 +9,8 @@ function(drilos_add_bench)
 endfunction()
 drilos_add_bench(NAME bench_coupled SOURCES bench_coupled.cpp LIBS drilos::core)
 drilos_add_bench(NAME bench_dem SOURCES bench_dem.cpp LIBS drilos::core)
+
+
+# --- observables (branch obs) ---
+drilos_add_bench(NAME bench_observables SOURCES bench_observables.cpp LIBS drilos::core)
+# --- end observables ---

@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 
+#include "drilos/core/pore_network.hpp"
+
 namespace drilos::core {
 
 using Vec3 = Eigen::Vector3d;
@@ -91,27 +93,22 @@ PorosityResult porosity_in_box(std::span<const Vec3> position, std::span<const d
 // =======================================================================================
 // 3. Crack statistics and particle speeds
 // =======================================================================================
-enum class CrackMode : std::int32_t { kTensile = 0, kShear = 1 };
-
-// A broken bond, as the DEM records it (PHYSICS §2). Any struct with these fields works
-// with the templates below (the DEM's own record needs no conversion).
-struct CrackRecord {
-  double time = 0.0;          // [s] simulated time of the break
-  std::int32_t step = 0;      // pressure step index
-  std::int32_t stage = 0;     // DEM step within the pressure step
-  Vec3 point = Vec3::Zero();  // [m] contact point
-  Vec3 normal = Vec3::UnitZ();// [-] crack-plane normal
-  CrackMode mode = CrackMode::kTensile;
-  double area = 0.0;          // [m²] bond cross-section = crack surface
-  std::int32_t material = 0;  // kMatrix (0) or kCoating (1)
-};
-
+// Broken-bond records as the DEM writes them (dem.hpp CrackRecord: mode, material,
+// area_m2, ...). The tally reads only mode (0 tensile, 1 shear), material (0 matrix,
+// 1 coating) and the crack area [m²], named `area_m2` or `area`; no record type is defined
+// here, so the DEM's own vector is passed as it is.
 template <class R>
 concept CrackLike = requires(const R& r) {
   { static_cast<int>(r.mode) } -> std::convertible_to<int>;
   { static_cast<int>(r.material) } -> std::convertible_to<int>;
-  { static_cast<double>(r.area) } -> std::convertible_to<double>;
-};
+} && (requires(const R& r) { { static_cast<double>(r.area_m2) } -> std::convertible_to<double>; } ||
+      requires(const R& r) { { static_cast<double>(r.area) } -> std::convertible_to<double>; });
+
+template <CrackLike R>
+double crack_area(const R& r) {
+  if constexpr (requires { r.area_m2; }) return static_cast<double>(r.area_m2);
+  else return static_cast<double>(r.area);
+}
 
 // Counts by [mode][material] (mode 0 tensile, 1 shear; material 0 matrix, 1 coating).
 struct CrackCounts {
@@ -141,7 +138,7 @@ struct CrackTally {
       assert((m == 0 || m == 1) && (mat == 0 || mat == 1));
       const int mi = m == 0 ? 0 : 1, ti = mat == 0 ? 0 : 1;
       ++step.count[mi][ti];
-      step.area += static_cast<double>(r.area);
+      step.area += crack_area(r);
     }
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) cumulative.count[a][b] += step.count[a][b];
@@ -182,6 +179,16 @@ struct FlowGraph {
 };
 // Checks sizes and indices; throws drilos::Error naming the first bad entry.
 void validate(const FlowGraph& graph);
+// View of a PoreNetwork (no copy). Its pore_faces bits (face_bit(BoxFace)) are the same as
+// face_bit(axis, side) here; DrainageState::phase (kWater = 1, kAir = 0) is directly the
+// `open` mask of the water-filled network below.
+inline FlowGraph flow_graph_of(const PoreNetwork& net) {
+  return FlowGraph{.pore_centre = net.pore_centre, .pore_volume = net.pore_volume,
+                   .pore_faces = net.pore_faces, .throat_pores = net.throat_pores,
+                   .throat_radius = net.throat_radius, .throat_area = net.throat_area};
+}
+static_assert(face_bit(0, 0) == face_bit(kFaceXmin) && face_bit(0, 1) == face_bit(kFaceXmax) &&
+              face_bit(1, 0) == face_bit(kFaceYmin) && face_bit(2, 1) == face_bit(kFaceZmax));
 
 // =======================================================================================
 // 4. Directional permeability of the water-filled network (pore-network Stokes flow)
@@ -190,14 +197,19 @@ enum class Conductance {
   kInscribedPoiseuille,  // g = π r⁴ / (8 μ L), r the throat inscribed radius
   kVoidAreaPoiseuille,   // g = A_void r² / (8 μ L) (YADE form with r_h → inscribed r)
 };
+// kCholesky: Eigen SimplicialLDLT (AMD ordering), exact to round-off, cost ~ n² on 3D
+// networks. kConjugateGradient: CG preconditioned by aggregation AMG (one V-cycle, symmetric
+// Gauss–Seidel), ~n^1.25; Jacobi or incomplete-Cholesky CG stall on the 10⁸ conductance
+// contrast of real networks (measured 20× slower than LDLT at 6000 pores).
 enum class FlowSolver { kAuto, kCholesky, kConjugateGradient };
 
 struct PermeabilitySettings {
   double viscosity = 1.0e-3;  // [Pa s] water, 20 °C
   double pressure_drop = 1.0; // [Pa] imposed between the two faces (k does not depend on it)
   Conductance conductance = Conductance::kInscribedPoiseuille;
-  FlowSolver solver = FlowSolver::kAuto;  // kAuto: Cholesky up to 200 000 unknowns
+  FlowSolver solver = FlowSolver::kAuto;  // kAuto: Cholesky up to 10 000 unknowns, else AMG-CG
   double cg_tolerance = 1e-12;            // relative residual for conjugate gradients
+  double max_imbalance = 1e-6;            // |Q_in − Q_out| / Q_in above this is an error
   double min_length = 1e-12;              // [m] floor on the pore-centre distance L
 };
 
@@ -208,6 +220,8 @@ struct AxisFlow {
   int n_unknowns = 0;         // interior pores solved for
   bool percolating = false;   // a water path joins the two faces
   double residual = 0.0;      // relative residual ‖A p − b‖ / ‖b‖ of the solve
+  int iterations = 0;         // conjugate-gradient iterations (0 for the direct solve)
+  double imbalance = 0.0;     // |Q_in − Q_out| / Q_in: mass conservation of the solution
 };
 
 struct PermeabilityWorkspace;  // buffers reused between calls (defined in the source)
@@ -219,8 +233,8 @@ struct PermeabilityWorkspaceHandle {
   PermeabilityWorkspace* ws;
 };
 
-// Flow along `axis` through pores with open[i] != 0 (water-filled) and throats whose two
-// pores are open: pressure ΔP on the open pores touching the low face, 0 on those touching
+// Flow along `axis` through pores with open[i] != 0 (water-filled) and open throats
+// (radius > 0) whose two pores are open: pressure ΔP on the open pores touching the low face, 0 on those touching
 // the high face (a pore touching both is held at ΔP), mass balance Σ_j g_ij (p_i − p_j) = 0
 // in every other open pore connected to a face; open pores joined to no face carry no flow.
 // Q is the flux leaving the low-face pores. Throws drilos::Error if the solve fails.
@@ -247,8 +261,8 @@ struct TortuosityWorkspace {
   std::vector<std::pair<double, std::int32_t>> heap;
 };
 
-// Multi-source Dijkstra over pores with open[i] != 0 (empty span: all pores), edges = throats
-// between two open pores weighted by the distance between pore centres. The path starts on
+// Multi-source Dijkstra over pores with open[i] != 0 (empty span: all pores), edges = open
+// throats (radius > 0) between two open pores weighted by the distance between pore centres. The path starts on
 // the high face of `axis` (entry cost: face coordinate − centre coordinate of a pore touching
 // it) and ends on the low face (exit cost likewise), so a straight chain gives exactly 1.
 // τ = path length / (hi − lo)[axis].
