@@ -3,7 +3,9 @@
 add_library(drilos_calib STATIC
   src/csv_table.cpp
   src/empirical.cpp
+  src/calibration_io.cpp
   src/experiment.cpp
+  src/forest_surrogate.cpp
   src/inversion.cpp
   src/synthesis.cpp
   src/two_segment.cpp)

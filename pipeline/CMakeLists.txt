@@ -6,3 +6,7 @@ function(drilos_add_executable)
   target_link_libraries(${E_NAME} PRIVATE ${E_LIBS} CLI11::CLI11 drilos_warnings)
   target_compile_definitions(${E_NAME} PRIVATE DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# Experiment processing and calibration (calib/)
+drilos_add_executable(NAME drilos-experiment SOURCES experiment_main.cpp LIBS drilos::calib)
+drilos_add_executable(NAME drilos-calibrate SOURCES calibrate_main.cpp LIBS drilos::calib)

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -334,6 +335,7 @@ const char* to_string(LocalAlgorithm a) {
 InversionResult invert(const InversionProblem& problem, const std::array<double, 3>& target,
                        const InversionSettings& settings) {
   const auto t_begin = std::chrono::steady_clock::now();
+  const std::clock_t c_begin = std::clock();
   const unsigned d = static_cast<unsigned>(problem.n_free());
   // Validate the target once (Eq. 8 divides by it) and the budgets
   objective_eq8(target, target);
@@ -406,12 +408,14 @@ InversionResult invert(const InversionProblem& problem, const std::array<double,
   res.objective = objective_eq8(res.predicted, target);
   res.n_evals = ctx.n_evals;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  res.cpu_seconds = static_cast<double>(std::clock() - c_begin) / CLOCKS_PER_SEC;
   return res;
 }
 
 CalibrationResult calibrate(const InversionProblem& problem, const MacroParameters& emp,
                             const InversionSettings& settings) {
   const auto t_begin = std::chrono::steady_clock::now();
+  const std::clock_t c_begin = std::clock();
   const std::array<double, 3> mean{emp.a, emp.b, emp.c};
   const std::array<double, 3> se{emp.se_a, emp.se_b, emp.se_c};
   for (int m = 0; m < 3; ++m)
@@ -438,6 +442,7 @@ CalibrationResult calibrate(const InversionProblem& problem, const MacroParamete
     out.parameters.push_back(s);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  out.cpu_seconds = static_cast<double>(std::clock() - c_begin) / CLOCKS_PER_SEC;
   return out;
 }
 
@@ -483,6 +488,14 @@ IdentifiabilityReport identifiability(const InversionProblem& problem, const std
     rep.profiles.push_back(std::move(pr));
   }
   return rep;
+}
+
+}  // namespace drilos::calib
+
+namespace drilos::calib {
+
+double se_objective(const MacroParameters& emp) {
+  return objective_eq8({emp.a + emp.se_a, emp.b + emp.se_b, emp.c + emp.se_c}, {emp.a, emp.b, emp.c});
 }
 
 }  // namespace drilos::calib

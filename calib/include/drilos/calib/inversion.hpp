@@ -107,7 +107,8 @@ struct InversionResult {
   std::array<double, 3> predicted{};   // (a, b, c) at x
   std::array<double, 3> target{};      // (a, b, c) inverted
   int n_evals = 0;
-  double seconds = 0;                  // wall time
+  double seconds = 0;                  // wall time [s]
+  double cpu_seconds = 0;              // processor time of this process [s]
   std::vector<StageReport> stages;
 };
 
@@ -128,7 +129,8 @@ struct ParameterSummary {
 struct CalibrationResult {
   std::array<InversionResult, 3> runs;  // mean, +se, -se
   std::vector<ParameterSummary> parameters;
-  double seconds = 0;
+  double seconds = 0;      // wall time of the three runs [s]
+  double cpu_seconds = 0;  // processor time [s]
 };
 CalibrationResult calibrate(const InversionProblem& problem, const MacroParameters& empirical,
                             const InversionSettings& settings);
@@ -148,9 +150,13 @@ struct ParameterProfile {
 };
 struct IdentifiabilitySettings {
   int n_profile = 41;              // profile points across each range
-  double flat_tolerance = 0.01;    // OF increase counted as "no change" [-] (1 %)
+  // OF increase counted as "no change" [-]. drilos-calibrate uses se_objective() of the
+  // empirical row: the change one standard error of the data makes to Eq. 8.
+  double flat_tolerance = 0.01;
   double flat_threshold = 0.5;     // flat if OF stays within the tolerance over this fraction
 };
+// (1/3) Σ se_m / |m| over a, b, c: Eq. 8 between the mean and the mean + se.
+double se_objective(const MacroParameters& emp);
 struct IdentifiabilityReport {
   InversionResult inversion;
   std::vector<ParameterProfile> profiles;
