@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "csv_table.hpp"
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
@@ -190,6 +191,22 @@ std::vector<SyntheticSample> synthesize_experiment(const std::filesystem::path& 
   write_text_atomic(dir / "truth.csv", truth.str());
   write_text_atomic(dir / "manifest.csv", manifest.str());
   return all;
+}
+
+}  // namespace drilos::calib
+
+namespace drilos::calib {
+
+std::vector<SyntheticSample> read_truth_csv(const std::filesystem::path& path) {
+  const auto t = detail::CsvTable::read(path);
+  const int cs = t.require("sample"), ct = t.require("treatment"), ca = t.require("a_per_Pa"),
+            cb = t.require("b_per_Pa"), cc = t.require("c"), cx = t.require("x_star_Pa"),
+            ch = t.require("initial_height_mm");
+  std::vector<SyntheticSample> out;
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    out.push_back({t.text(r, cs), t.text(r, ct), t.number(r, ca), t.number(r, cb), t.number(r, cc),
+                   t.number(r, cx), t.number(r, ch)});
+  return out;
 }
 
 }  // namespace drilos::calib

@@ -78,12 +78,29 @@ TEST(Synthesis, SameSeedGivesIdenticalFilesAndAnotherSeedDoesNot) {
   fs::remove_all(d2);
 }
 
-TEST(Synthesis, FortyPlusFortySyntheticSamplesReduceToTable2WithinOneStandardError) {
-  // Generate the example experiment (laser 0.003 mm quantisation + noise, 10 Hz; tensiometer
-  // 0.2 Hz with a clock offset), process every sample, average per treatment.
+TEST(Synthesis, ShippedExampleExperimentIsExactlyWhatTheSeededGeneratorWrites) {
   const auto targets = table2_empirical();
   const fs::path dir = fs::temp_directory_path() / ("drilos_synth_full_" + std::to_string(::getpid()));
-  const auto truth = synthesize_experiment(dir, targets, SynthesisSettings{});
+  synthesize_experiment(dir, targets, SynthesisSettings{});
+  const fs::path shipped = fs::path(DRILOS_SOURCE_DIR) / "data/synthetic_experiment";
+  int n_files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), dir);
+    ASSERT_TRUE(fs::exists(shipped / rel)) << rel;
+    EXPECT_EQ(slurp(entry.path()), slurp(shipped / rel)) << rel;
+    ++n_files;
+  }
+  EXPECT_EQ(n_files, 2 + 2 * 80);
+  fs::remove_all(dir);
+}
+
+TEST(Synthesis, FortyPlusFortySyntheticSamplesReduceToTable2WithinOneStandardError) {
+  // The shipped example experiment (laser 0.003 mm quantisation + noise, 10 Hz; tensiometer
+  // 0.2 Hz with a clock offset): process every sample, average per treatment.
+  const auto targets = table2_empirical();
+  const fs::path dir = fs::path(DRILOS_SOURCE_DIR) / "data/synthetic_experiment";
+  const auto truth = read_truth_csv(dir / "truth.csv");
   const auto manifest = read_manifest(dir / "manifest.csv");
   ASSERT_EQ(manifest.size(), 80u);
   std::vector<SampleResult> results;
@@ -123,5 +140,4 @@ TEST(Synthesis, FortyPlusFortySyntheticSamplesReduceToTable2WithinOneStandardErr
                 got.treatment.c_str(), got.a, want.a, want.se_a, got.b, want.b, want.se_b, got.c, want.c,
                 want.se_c, got.x_star, got.se_x_star);
   }
-  fs::remove_all(dir);
 }

@@ -62,3 +62,8 @@ std::vector<SyntheticSample> synthesize_experiment(const std::filesystem::path& 
                                                    const SynthesisSettings& settings);
 
 }  // namespace drilos::calib
+
+namespace drilos::calib {
+// Reads truth.csv back (sample,treatment,a_per_Pa,b_per_Pa,c,x_star_Pa,initial_height_mm).
+std::vector<SyntheticSample> read_truth_csv(const std::filesystem::path& path);
+}  // namespace drilos::calib
