@@ -3,6 +3,8 @@
 #include "drilos/calib/calibration_io.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -31,6 +33,19 @@ Value nums(std::vector<double> d) { return {std::move(d)}; }
 Value texts(std::vector<std::string> s) { return {std::move(s)}; }
 Value table(Table t) { return {std::move(t)}; }
 
+// A TOML key: bare when it only holds A-Za-z0-9_-, else quoted.
+std::string escape(const std::string& s);
+std::string toml_key(const std::string& k) {
+  bool bare = !k.empty();
+  for (char ch : k)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-')) bare = false;
+  if (bare) return k;
+  std::string q = "\"";
+  q.append(escape(k));
+  q.push_back('"');
+  return q;
+}
+
 std::string escape(const std::string& s) {
   std::string out;
   for (char ch : s) {
@@ -48,8 +63,8 @@ std::string format_double(double d, bool json) {
   if (std::isnan(d)) return json ? "null" : "nan";
   if (std::isinf(d)) return json ? "null" : (d > 0 ? "inf" : "-inf");
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", d);
-  std::string s = buf;
+  const auto res = std::to_chars(buf, buf + sizeof buf, d);  // shortest exact round trip
+  std::string s(buf, res.ptr);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";  // a float, not an integer
   return s;
 }
@@ -75,14 +90,12 @@ std::string scalar(const Value& v, bool json) {
 // TOML: scalars of a table first, then its sub-tables as [a."b"] sections.
 void emit_toml(std::ostringstream& o, const Table& t, const std::string& path) {
   for (const auto& [k, v] : t)
-    if (!std::holds_alternative<Table>(v.v)) o << '"' << escape(k) << "\" = " << scalar(v, false) << '\n';
+    if (!std::holds_alternative<Table>(v.v)) o << toml_key(k) << " = " << scalar(v, false) << '\n';
   for (const auto& [k, v] : t)
     if (auto* sub = std::get_if<Table>(&v.v)) {
       std::string p = path;  // appended piecewise (GCC 12 -Wrestrict false positive on a + b + c)
       if (!p.empty()) p.push_back('.');
-      p.push_back('"');
-      p.append(escape(k));
-      p.push_back('"');
+      p.append(toml_key(k));
       o << "\n[" << p << "]\n";
       emit_toml(o, *sub, p);
     }

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "drilos/base/error.hpp"
+#include "drilos/base/toml_config.hpp"
 #include "drilos/calib/calibration_io.hpp"
 #include "drilos/calib/forest_surrogate.hpp"
 #include "drilos/calib/inversion.hpp"
@@ -70,8 +71,18 @@ TEST(ForestInversion, ThreeRunsOnAForestTargetTakeWellUnderASecond) {
   // The TOML output round-trips the calibrated values by name
   CalibrationRecord rec{"forest", "emp", emp, InversionSettings{}, &problem, &cal, nullptr};
   const std::string toml = calibration_toml(rec);
-  EXPECT_NE(toml.find("[\"calibrated\"]"), std::string::npos) << toml;
-  EXPECT_NE(toml.find("\"x2\" = "), std::string::npos) << toml;
+  EXPECT_NE(toml.find("[calibrated]"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("\nx2 = "), std::string::npos) << toml;
+  // Valid TOML, read back by name (as drilos-simulate and the report do)
+  auto doc = drilos::ConfigFile::parse(toml, "calibration.toml");
+  EXPECT_DOUBLE_EQ(doc.table("calibrated").require<double>("x2"), cal.runs[0].x[1]);
+  EXPECT_DOUBLE_EQ(doc.table("parameters").sub("x2").require<double>("cv"), cal.parameters[1].cv);
+  auto micro = drilos::ConfigFile::parse(micro_toml(problem, cal, {{"x1", "matrix.young"}, {"x2", "matrix.bond_strength"}}),
+                                         "micro.toml");
+  EXPECT_DOUBLE_EQ(micro.table("materials").sub("matrix").require<double>("bond_strength"), cal.runs[0].x[1]);
+  EXPECT_DOUBLE_EQ(micro.table("materials").sub("matrix").require<double>("young"), cal.runs[0].x[0]);
+  micro.finish();  // nothing else in the micro file
+  EXPECT_THROW(micro_toml(problem, cal, {}), drilos::Error);  // x1, x2 name no material key
   const std::string json = calibration_json(rec);
   EXPECT_NE(json.find("\"cv\": "), std::string::npos);
 }
