@@ -99,18 +99,20 @@ TwoSegmentFit fit_two_segment(std::span<const double> x, std::span<const double>
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]) || !std::isfinite(f[i]))
       fail(src, "two-segment fit: point " + std::to_string(i),
-           "(" + num(x[i]) + ", " + num(f[i]) + ")", "finite pressure and strain");
+           num(x[i]) + " Pa, strain " + num(f[i]), "finite pressure and strain");
   const std::size_t n = x.size();
   const std::size_t m = static_cast<std::size_t>(settings.min_points_per_segment);
 
-  // Sort the points by x
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
-  std::vector<double> xs(n), fs(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    xs[i] = x[order[i]];
-    fs[i] = f[order[i]];
+  // Sort the points by x (skipped when they already are)
+  std::vector<double> xs(x.begin(), x.end()), fs(f.begin(), f.end());
+  if (!std::is_sorted(xs.begin(), xs.end())) {
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
+    for (std::size_t i = 0; i < n; ++i) {
+      xs[i] = x[order[i]];
+      fs[i] = f[order[i]];
+    }
   }
   // Distinct x values among the first k points (distinct_prefix[k])
   std::vector<std::size_t> distinct_prefix(n + 1, 0);
@@ -123,38 +125,35 @@ TwoSegmentFit fit_two_segment(std::span<const double> x, std::span<const double>
          "at least " + std::to_string(2 * m) + " distinct pressures (" + std::to_string(m) +
              " on each side of the breakpoint)");
 
-  // Prefix sums (left, through the origin) and suffix sums (right, with intercept)
-  std::vector<ld> lxx(n + 1, 0), lxf(n + 1, 0), lff(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    lxx[i + 1] = lxx[i] + ld(xs[i]) * xs[i];
-    lxf[i + 1] = lxf[i] + ld(xs[i]) * fs[i];
-    lff[i + 1] = lff[i] + ld(fs[i]) * fs[i];
-  }
-  std::vector<ld> rx(n + 1, 0), rf(n + 1, 0), rxx(n + 1, 0), rxf(n + 1, 0), rff(n + 1, 0);
-  for (std::size_t i = n; i-- > 0;) {
-    rx[i] = rx[i + 1] + xs[i];
-    rf[i] = rf[i + 1] + fs[i];
-    rxx[i] = rxx[i + 1] + ld(xs[i]) * xs[i];
-    rxf[i] = rxf[i + 1] + ld(xs[i]) * fs[i];
-    rff[i] = rff[i + 1] + ld(fs[i]) * fs[i];
-  }
+  // Prefix sums of 1, x, f, x², x f, f² over the first k sorted points (double: only the
+  // winner's residual matters, and it is refitted in long double below); the right part's
+  // sums are the totals minus the prefix
+  struct Sums { double x, f, xx, xf, ff; };
+  std::vector<Sums> pre(n + 1);
+  pre[0] = {0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i)
+    pre[i + 1] = {pre[i].x + xs[i], pre[i].f + fs[i], pre[i].xx + xs[i] * xs[i], pre[i].xf + xs[i] * fs[i],
+                  pre[i].ff + fs[i] * fs[i]};
+  const Sums tot = pre[n];
 
   // Exhaustive search over the admissible partitions k (left = first k sorted points)
   std::size_t best_k = 0;
-  ld best_rss = 0;
+  double best_rss = 0;
   bool found = false;
   for (std::size_t k = 1; k < n; ++k) {
     if (!(xs[k - 1] < xs[k])) continue;  // a breakpoint must separate distinct pressures
     if (distinct_prefix[k] < m || n_distinct - distinct_prefix[k] < m) continue;
     // the gap (x[k-1], x[k]] must meet the search interval
     if (xs[k] < settings.x_star_min || xs[k - 1] >= settings.x_star_max) continue;
-    if (lxx[k] <= 0) continue;  // left part all at x = 0: slope a undefined
-    const ld nr = ld(n - k);
-    const ld sxx = rxx[k] - rx[k] * rx[k] / nr;
+    const Sums& l = pre[k];
+    if (l.xx <= 0) continue;  // left part all at x = 0: slope a undefined
+    const double nr = static_cast<double>(n - k);
+    const double rx = tot.x - l.x, rf = tot.f - l.f;
+    const double sxx = (tot.xx - l.xx) - rx * rx / nr;
     if (sxx <= 0) continue;
-    const ld sxf = rxf[k] - rx[k] * rf[k] / nr;
-    const ld sff = rff[k] - rf[k] * rf[k] / nr;
-    const ld rss = (lff[k] - lxf[k] * lxf[k] / lxx[k]) + (sff - sxf * sxf / sxx);
+    const double sxf = (tot.xf - l.xf) - rx * rf / nr;
+    const double sff = (tot.ff - l.ff) - rf * rf / nr;
+    const double rss = (l.ff - l.xf * l.xf / l.xx) + (sff - sxf * sxf / sxx);
     if (!found || rss < best_rss) {
       best_rss = rss;
       best_k = k;
