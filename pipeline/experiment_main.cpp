@@ -21,6 +21,7 @@ namespace {
 int run(int argc, char** argv) {
   CLI::App app{"drilos-experiment: strain-pressure curves of drainage experiments -> empirical.csv"};
   std::string manifest, out = "empirical.csv", samples_out, source = "experiment";
+  std::string curves_dir;
   ProcessingSettings ps;
   std::string synth_dir, table = std::string(DRILOS_SOURCE_DIR) + "/data/empirical_table2.csv",
               table_source = "empirical";
@@ -29,10 +30,14 @@ int run(int argc, char** argv) {
   app.add_option("manifest", manifest, "manifest CSV: sample,treatment,laser,tensiometer,initial_height_mm[,clock_offset_s][,t_start_s][,t_end_s]");
   app.add_option("-o,--output", out, "empirical CSV to write (mean and se per treatment)");
   app.add_option("--samples", samples_out, "per-sample fits CSV to write");
+  app.add_option("--curves", curves_dir, "folder for one smoothed curve + fit CSV per sample");
   app.add_option("--source", source, "label of the rows in the output");
   app.add_option("--window", ps.moving_average_window, "moving-average window [scans, odd]")->capture_default_str();
   app.add_option("--clock-offset", ps.clock_offset_s,
                  "default tensiometer clock offset [s]: laser time = tensiometer time + offset")
+      ->capture_default_str();
+  app.add_option("--pressure-scale", ps.pressure_scale,
+                 "factor turning the tensiometer column into suction [Pa] (-1: negative readings, -100: hPa)")
       ->capture_default_str();
   app.add_option("--reference-window", ps.reference_window_s, "reference-height window at the start [s]")
       ->capture_default_str();
@@ -80,6 +85,10 @@ int run(int argc, char** argv) {
                        " scans, min " + std::to_string(ps.fit.min_points_per_segment) + " points per segment)",
                        "se = sample sd / sqrt(n) over the samples of a treatment"});
   if (!samples_out.empty()) write_samples_csv(samples_out, results);
+  if (!curves_dir.empty()) {
+    fs::create_directories(curves_dir);
+    for (const auto& r : results) write_curve_csv(fs::path(curves_dir) / (r.sample + ".csv"), r);
+  }
   std::printf("%-10s %3s %12s %10s %12s %10s %10s %9s %8s %7s\n", "treatment", "n", "a [1/Pa]", "se", "b [1/Pa]",
               "se", "c [-]", "se", "x* [Pa]", "se");
   for (const auto& m : summary)

@@ -183,7 +183,10 @@ SampleResult process_sample(const ManifestEntry& entry, const LaserSeries& laser
   const std::string where = "sample '" + entry.sample + "'";
   // Clocks: the sample's own offset, else the default
   const double offset = std::isnan(entry.clock_offset_s) ? settings.clock_offset_s : entry.clock_offset_s;
-  const AlignedSeries al = align_clocks(laser, tensiometer, offset, entry.t_start_s, entry.t_end_s);
+  if (!(std::isfinite(settings.pressure_scale) && settings.pressure_scale != 0.0))
+    fail(tensiometer.source, "pressure scale", num(settings.pressure_scale), "a finite, non-zero factor");
+  AlignedSeries al = align_clocks(laser, tensiometer, offset, entry.t_start_s, entry.t_end_s);
+  for (auto& p : al.pressure_head) p *= settings.pressure_scale;  // to suction [Pa]
   const std::size_t n = al.time.size();
   const std::size_t need = static_cast<std::size_t>(std::max(settings.moving_average_window, 1)) +
                            2 * static_cast<std::size_t>(settings.fit.min_points_per_segment);
@@ -302,6 +305,21 @@ void write_samples_csv(const std::filesystem::path& path, const std::vector<Samp
         << f.se_a << ',' << f.b << ',' << f.se_b << ',' << f.c << ',' << f.se_c << ',' << f.x_star
         << ',' << f.se_x_star << ',' << f.jump << ',' << f.rss << ',' << f.sigma << ',' << f.r2 << '\n';
   }
+  write_text_atomic(path, out.str());
+}
+
+}  // namespace drilos::calib
+
+namespace drilos::calib {
+
+void write_curve_csv(const std::filesystem::path& path, const SampleResult& s) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "# sample " << s.sample << " (" << s.treatment << "): smoothed true strain and the two-segment fit\n"
+      << "# a = " << s.fit.a << " 1/Pa, b = " << s.fit.b << " 1/Pa, c = " << s.fit.c << ", x* = " << s.fit.x_star
+      << " Pa\npressure_head_Pa,strain,fit\n";
+  for (std::size_t i = 0; i < s.strain.size(); ++i)
+    out << s.pressure_head[i] << ',' << s.strain[i] << ',' << evaluate(s.fit, s.pressure_head[i]) << '\n';
   write_text_atomic(path, out.str());
 }
 

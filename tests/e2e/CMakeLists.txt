@@ -9,7 +9,7 @@ set(CALIB_SHARED ${PROJECT_SOURCE_DIR}/../shared)
 # The shipped synthetic experiment reduces to empirical.csv with both treatments
 add_test(NAME calib.experiment_shipped_synthetic
   COMMAND drilos-experiment ${CALIB_DATA}/synthetic_experiment/manifest.csv
-          -o ${CALIB_E2E}/empirical.csv --samples ${CALIB_E2E}/samples.csv)
+          -o ${CALIB_E2E}/empirical.csv --samples ${CALIB_E2E}/samples.csv --curves ${CALIB_E2E}/curves)
 set_tests_properties(calib.experiment_shipped_synthetic PROPERTIES
   PASS_REGULAR_EXPRESSION "matrix +40 +2\\.3[0-9]*e-05.*coated +40 +4\\.4[0-9]*e-06"
   FIXTURES_SETUP calib_empirical)

@@ -179,6 +179,14 @@ TEST(ProcessSample, NoiseFreeSampleRecoversItsMacroParameters) {
   EXPECT_NEAR(r11.fit.a, a, 5e-3 * a);
   EXPECT_NEAR(r11.fit.b, b, 1e-3 * b);
   EXPECT_NEAR(r11.fit.x_star, xs, 5.0);
+  // A tensiometer reading negative under suction, in hPa: the scale turns it into suction [Pa]
+  TensiometerSeries neg = tens;
+  for (auto& p : neg.pressure_head) p = -p / 100.0;
+  ProcessingSettings ps_neg = ps;
+  ps_neg.pressure_scale = -100.0;
+  const auto rn = process_sample(e, laser, neg, ps_neg);
+  EXPECT_NEAR(rn.fit.b, r11.fit.b, 1e-12 * b);
+  EXPECT_NEAR(rn.fit.x_star, r11.fit.x_star, 1e-9 * xs);
   // Ignoring the clock offset reads each pressure 3 s late: x* appears 50 Pa/s * 3 s higher
   e.clock_offset_s = 0.0;
   const auto r0 = process_sample(e, laser, tens, ps);

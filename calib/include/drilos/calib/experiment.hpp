@@ -69,6 +69,8 @@ struct ProcessingSettings {
   double clock_offset_s = 0.0;       // [s] default tensiometer-to-laser clock offset
   int moving_average_window = 11;    // [scans] odd; 11 scans = 1.1 s at 10 Hz
   double reference_window_s = 2.0;   // [s] h_ref = mean height over the first scans (at rest)
+  double pressure_scale = 1.0;       // factor on the tensiometer column: -1 when it reads
+                                     // negative under suction, -100 for hPa of pressure
   TwoSegmentSettings fit{};          // breakpoint search settings
 };
 
@@ -106,4 +108,9 @@ std::vector<MacroParameters> summarize(const std::vector<SampleResult>& samples,
 // Per-sample table: sample,treatment,n_points,a_per_Pa,a_se_per_Pa,...,rss,r2.
 void write_samples_csv(const std::filesystem::path& path, const std::vector<SampleResult>& samples);
 
+}  // namespace drilos::calib
+
+namespace drilos::calib {
+// One sample's smoothed curve and its fit: pressure_head_Pa,strain,fit (for plots).
+void write_curve_csv(const std::filesystem::path& path, const SampleResult& sample);
 }  // namespace drilos::calib
