@@ -133,6 +133,7 @@ int run(int argc, char** argv) {
     const auto& r = result.runs[static_cast<std::size_t>(k)];
     std::printf("run %-4s OF %.4g %%  (%d evaluations, %.1f ms; global stage: %s)\n", run_names[k], 100 * r.objective,
                 r.n_evals, 1e3 * r.seconds, r.stages.front().stop_reason.c_str());
+    for (const auto& w : r.warnings) std::fprintf(stderr, "warning: run %s: %s\n", run_names[k], w.c_str());
   }
   std::printf("three runs: %.3f s wall, %.3f s CPU\n", result.seconds, result.cpu_seconds);
   if (have_id) {

@@ -173,7 +173,8 @@ Table build(const CalibrationRecord& rec) {
                                          {"objective", num(ir.objective)},
                                          {"n_evaluations", integer(ir.n_evals)},
                                          {"seconds", num(ir.seconds)},
-                                         {"stages", texts(stages)}})});
+                                         {"stages", texts(stages)},
+                                         {"warnings", texts(ir.warnings)}})});
   }
   doc.push_back({"runs", table(runs)});
   // Identifiability check

@@ -406,6 +406,15 @@ InversionResult invert(const InversionProblem& problem, const std::array<double,
   for (unsigned i = 0; i < d; ++i) res.x[i] = problem.to_value(static_cast<int>(i), ctx.best_u[i]);
   res.predicted = problem.predict(res.x);
   res.objective = objective_eq8(res.predicted, target);
+  // An optimum on a bound usually means the target lies outside what the surrogate spans
+  for (unsigned i = 0; i < d; ++i)
+    if (ctx.best_u[i] < 1e-3 || ctx.best_u[i] > 1.0 - 1e-3)
+      res.warnings.push_back("optimum on the " + std::string(ctx.best_u[i] < 0.5 ? "lower" : "upper") +
+                             " bound of " + problem.bounds[i].name + " (" + num(res.x[i]) +
+                             "): the target may lie outside the surrogate's range");
+  if (res.objective > 0.1)
+    res.warnings.push_back("objective " + num(100 * res.objective) +
+                           " % at the optimum: no parameters inside the bounds reproduce the target");
   res.n_evals = ctx.n_evals;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   res.cpu_seconds = static_cast<double>(std::clock() - c_begin) / CLOCKS_PER_SEC;

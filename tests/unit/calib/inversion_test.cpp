@@ -361,3 +361,20 @@ TEST(InversionProblem, FixedInputsAreHeldAndLogScaleMapsDecadesUniformly) {
   EXPECT_EQ(y[0], 870.0);
   EXPECT_EQ(y[1], 5e8);
 }
+
+TEST(Inversion, TargetOutsideTheSurrogateRangeEndsOnTheBoundWithAWarning) {
+  // The power law's target at bond strength 1500 Pa, searched within 400..1000 Pa
+  const auto p = problems()[5];
+  const auto problem = make_problem(make_surrogate(p), p.bounds, {});
+  std::array<double, 3> target{};
+  const double outside[2] = {7e6, 1500.0};
+  power_law(outside, target.data());
+  const auto r = invert(problem, target, InversionSettings{});
+  EXPECT_NEAR(r.x[1], 1000.0, 1.0);
+  bool bond_warned = false;
+  for (const auto& w : r.warnings) bond_warned = bond_warned || w.find("upper bound of bond") != std::string::npos;
+  EXPECT_TRUE(bond_warned);
+  // Inside the range: no warning
+  const auto ok = invert(problem, p.target, InversionSettings{});
+  EXPECT_TRUE(ok.warnings.empty());
+}

@@ -109,6 +109,7 @@ struct InversionResult {
   int n_evals = 0;
   double seconds = 0;                  // wall time [s]
   double cpu_seconds = 0;              // processor time of this process [s]
+  std::vector<std::string> warnings;    // e.g. the optimum on a bound (target outside the range?)
   std::vector<StageReport> stages;
 };
 
