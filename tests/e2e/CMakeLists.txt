@@ -61,3 +61,9 @@ add_test(NAME calib.calibrate_zero_empirical_mean
           --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000 -o ${CALIB_E2E}/x.toml)
 set_tests_properties(calib.calibrate_zero_empirical_mean PROPERTIES
   FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: .*empirical b.*non-zero")
+add_test(NAME calib.calibrate_unmapped_micro_parameter
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_DATA}/empirical_table2.csv
+          --source empirical --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000
+          -o ${CALIB_E2E}/unmapped.toml --micro-out ${CALIB_E2E}/unmapped_micro.toml)
+set_tests_properties(calib.calibrate_unmapped_micro_parameter PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: --micro-out: parameter 'x1'.*--micro-map x1=")
