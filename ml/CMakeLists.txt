@@ -3,6 +3,7 @@
 add_library(drilos_ml STATIC
   src/tree_builder.cpp
   src/forest.cpp
+  src/forest_predict.cpp
   src/forest_io.cpp
   src/dataset.cpp
   src/metrics.cpp)
@@ -10,3 +11,6 @@ add_library(drilos::ml ALIAS drilos_ml)
 target_include_directories(drilos_ml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(drilos_ml PUBLIC drilos::base Eigen3::Eigen OpenMP::OpenMP_CXX
                                 PRIVATE drilos_warnings)
+# Same bits on every path: no fused multiply-add contraction (tree descent and prediction
+# table must agree exactly; see forest_predict.cpp).
+target_compile_options(drilos_ml PRIVATE -ffp-contract=off)

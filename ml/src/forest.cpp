@@ -64,12 +64,7 @@ void check_finite(const Eigen::MatrixXd& M, const char* what) {
              std::to_string(M(i, j)), "a finite number");
 }
 
-// Descends one tree to its leaf (iterative; children of node i at child, child + 1).
-inline const Node* descend(const Node* tree, const double* x) {
-  const Node* nd = tree;
-  while (nd->feature >= 0) nd = tree + nd->child + (x[nd->feature] > nd->value ? 1 : 0);
-  return nd;
-}
+using detail::descend;
 
 }  // namespace
 
@@ -182,28 +177,18 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   // Out-of-bag R²: each sample predicted by the trees that did not draw it
   forest.oob_r2_ = Eigen::VectorXd::Constant(q, std::numeric_limits<double>::quiet_NaN());
   if (s.bootstrap && s.oob_score) {
+    // Sums in task order (independent of the thread count)
     Eigen::MatrixXd oob_sum = Eigen::MatrixXd::Zero(n, q);
     Eigen::MatrixXi oob_count = Eigen::MatrixXi::Zero(n, q);
-#pragma omp parallel num_threads(threads_for(s.n_threads))
-    {
-      std::vector<double> x(static_cast<std::size_t>(p));
-#pragma omp for schedule(static)
+    for (int task = 0; task < n_tasks; ++task) {
+      const int g = task / s.n_trees;
+      const double* v = grown[task].oob_values.data();
       for (int i = 0; i < n; ++i) {
-        for (int f = 0; f < p; ++f) x[f] = X(i, f);
-        for (int task = 0; task < n_tasks; ++task) {
-          if (grown[task].in_bag[i]) continue;
-          const int g = task / s.n_trees;
-          const Node* root = forest.nodes_.data() + forest.tree_begin_[task];
-          const Node* leaf = descend(root, x.data());
-          if (k == 1) {
-            oob_sum(i, g) += leaf->value;
-            ++oob_count(i, g);
-          } else {
-            for (int o = 0; o < q; ++o) {
-              oob_sum(i, o) += forest.leaf_values_[leaf->child + o];
-              ++oob_count(i, o);
-            }
-          }
+        if (grown[task].in_bag[i]) continue;
+        for (int o = 0; o < k; ++o) {
+          const int c = joint ? o : g;
+          oob_sum(i, c) += *v++;
+          ++oob_count(i, c);
         }
       }
     }
@@ -224,66 +209,13 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
       forest.oob_r2_(o) = sum2 > 0.0 ? 1.0 - ss_res / sum2 : (ss_res == 0.0 ? 1.0 : 0.0);
     }
   }
+  forest.prepare();
   return forest;
 }
 
 Forest Forest::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const ForestSettings& settings,
                    std::vector<std::string> input_names, std::vector<std::string> output_names) {
   return ForestBuilder::fit(X, Y, settings, std::move(input_names), std::move(output_names));
-}
-
-void Forest::predict(const double* x, double* y) const {
-  const Node* nodes = nodes_.data();
-  const std::int64_t* begin = tree_begin_.data();
-  if (values_per_leaf_ == 1) {
-    // One forest per output: leaf values inline
-    const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
-    for (int g = 0; g < n_groups; ++g) {
-      const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
-      double sum = 0.0;
-      for (int t = t0; t < t1; ++t) sum += descend(nodes + begin[t], x)->value;
-      y[g] = sum / (t1 - t0);
-    }
-    return;
-  }
-  // One joint forest: q values per leaf
-  const int q = n_outputs_;
-  const int n_trees = static_cast<int>(tree_begin_.size()) - 1;
-  for (int o = 0; o < q; ++o) y[o] = 0.0;
-  for (int t = 0; t < n_trees; ++t) {
-    const double* v = leaf_values_.data() + descend(nodes + begin[t], x)->child;
-    for (int o = 0; o < q; ++o) y[o] += v[o];
-  }
-  for (int o = 0; o < q; ++o) y[o] /= n_trees;
-}
-
-void Forest::predict_spread(const double* x, double* mean, double* sd) const {
-  // Sum (as predict, so `mean` is bit-identical to it) and Welford's M2 for the spread
-  const Node* nodes = nodes_.data();
-  const int q = n_outputs_;
-  const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
-  for (int o = 0; o < q; ++o) mean[o] = sd[o] = 0.0;
-  for (int g = 0; g < n_groups; ++g) {
-    const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
-    const int o0 = values_per_leaf_ == 1 ? g : 0;
-    const int o1 = values_per_leaf_ == 1 ? g + 1 : q;
-    for (int t = t0; t < t1; ++t) {
-      const Node* leaf = descend(nodes + tree_begin_[t], x);
-      const int count = t - t0 + 1;
-      for (int o = o0; o < o1; ++o) {
-        const double v = values_per_leaf_ == 1 ? leaf->value : leaf_values_[leaf->child + o];
-        // Welford: running mean from the sum so far (before adding v)
-        const double prev_mean = count > 1 ? mean[o] / (count - 1) : 0.0;
-        mean[o] += v;
-        const double new_mean = mean[o] / count;
-        sd[o] += (v - prev_mean) * (v - new_mean);
-      }
-    }
-    for (int o = o0; o < o1; ++o) {
-      mean[o] /= (t1 - t0);
-      sd[o] = std::sqrt(std::max(0.0, sd[o] / (t1 - t0)));
-    }
-  }
 }
 
 Eigen::MatrixXd Forest::predict(const Eigen::MatrixXd& X) const {

@@ -133,6 +133,7 @@ Forest Forest::load(const std::filesystem::path& path) {
   const auto oob = f.read<double>("score/oob_r2");
   if (oob.size() != static_cast<std::size_t>(q)) fail(file, "score/oob_r2", "wrong size", "q");
   forest.oob_r2_ = Eigen::Map<const Eigen::VectorXd>(oob.data(), q);
+  forest.prepare();
   return forest;
 }
 

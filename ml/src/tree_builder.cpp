@@ -67,13 +67,15 @@ void sweep_feature(const LocalData& d, int f, int b, int e, double w_node, const
     const double x_here = xf[id];
     const double x_next = xf[ord[i + 1]];
     if (!(x_here < x_next)) continue;
-    // Proxy Σ S_L²/W_L + S_R²/W_R
+    // Proxy Σ_o S_L,o²/W_L + S_R,o²/W_R (two divisions for all outputs)
     const double w_right = w_node - w_left;
-    double proxy = 0.0;
+    double sl2 = 0.0, sr2 = 0.0;
     for (int o = 0; o < k; ++o) {
       const double sr = s_node[o] - s_left[o];
-      proxy += s_left[o] * s_left[o] / w_left + sr * sr / w_right;
+      sl2 += s_left[o] * s_left[o];
+      sr2 += sr * sr;
     }
+    const double proxy = sl2 / w_left + sr2 / w_right;
     if (proxy > best.proxy) {
       best.proxy = proxy;
       best.feature = f;
@@ -273,6 +275,18 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     nd.child = left;
     stack.push_back({left + 1, mid, cur.e, cur.depth + 1});
     stack.push_back({left, cur.b, mid, cur.depth + 1});
+  }
+  // Out-of-bag predictions while the tree is hot in cache
+  if (s.bootstrap && s.oob_score) {
+    std::vector<double> x(static_cast<std::size_t>(p));
+    for (int i = 0; i < n; ++i) {
+      if (count[i] > 0) continue;
+      for (int f = 0; f < p; ++f) x[f] = data.X[static_cast<std::size_t>(f) * n + i];
+      const Node* leaf = descend(tree.nodes.data(), x.data());
+      if (k == 1) tree.oob_values.push_back(leaf->value);
+      else
+        for (int o = 0; o < k; ++o) tree.oob_values.push_back(tree.leaf_values[leaf->child + o]);
+    }
   }
   return tree;
 }

@@ -25,7 +25,15 @@ struct GrownTree {
   std::vector<double> leaf_values;   // k values per leaf when k > 1 (offsets in Node::child)
   Eigen::MatrixXd impurity_decrease; // p x k, Σ over splits of the decrease in weighted SSE
   std::vector<std::uint8_t> in_bag;  // n flags (1 = drawn); empty without bootstrap
+  std::vector<double> oob_values;    // k values per out-of-bag sample, in sample order (if asked)
 };
+
+// Descends one tree to its leaf (iterative; children of an internal node at child, child + 1).
+inline const Node* descend(const Node* tree, const double* x) {
+  const Node* nd = tree;
+  while (nd->feature >= 0) nd = tree + nd->child + (x[nd->feature] > nd->value ? 1 : 0);
+  return nd;
+}
 
 GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed);
 

@@ -2,6 +2,7 @@
 // reference data, rejection of bad settings and data.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <limits>
 
 #include "drilos/base/error.hpp"
+#include "drilos/base/random.hpp"
 #include "drilos/ml/dataset.hpp"
 #include "drilos/ml/forest.hpp"
 #include "drilos/ml/metrics.hpp"
@@ -104,6 +106,46 @@ TEST(Forest, PredictionIsTreeMeanAndSpreadIsTreeStandardDeviation) {
     const Eigen::MatrixXd S = f.predict_sd(d.X.topRows(5));
     EXPECT_EQ(S.rows(), 5);
     EXPECT_TRUE((S.array() >= 0.0).all());
+  }
+}
+
+// The prediction table and the tree descent give the same bits, at random points, exactly
+// on split thresholds, and outside the training box.
+TEST(Forest, PredictionTableMatchesTreeDescentBitForBit) {
+  const Dataset d = fixtures::one_relevant_input(150, 0.3, 12);
+  Eigen::MatrixXd Y(d.n_samples(), 2);
+  Y.col(0) = d.Y.col(0);
+  Y.col(1) = 1e-5 * (d.X.col(1).array() + d.X.col(0).array().square());
+  for (MultiOutput mode : {MultiOutput::per_output, MultiOutput::joint}) {
+    Forest f = Forest::fit(d.X, Y, {.n_trees = 50, .mode = mode});
+    ASSERT_TRUE(f.has_table()) << to_string(mode);
+    std::vector<std::array<double, 2>> pts;
+    Rng rng(3);
+    for (int i = 0; i < 2000; ++i) pts.push_back({rng.uniform(-0.1, 1.1), rng.uniform(-0.1, 1.1)});
+    for (std::size_t j = 0; j < f.nodes().size(); j += 7)  // on thresholds
+      if (f.nodes()[j].feature >= 0) {
+        std::array<double, 2> x{rng.uniform(), rng.uniform()};
+        x[f.nodes()[j].feature] = f.nodes()[j].value;
+        pts.push_back(x);
+      }
+    for (const auto& x : pts) {
+      double a[2], b[2], ma[2], sa[2], mb[2], sb[2];
+      f.predict(x.data(), a);
+      f.predict_trees(x.data(), b);
+      f.predict_spread(x.data(), ma, sa);
+      f.predict_spread_trees(x.data(), mb, sb);
+      for (int o = 0; o < 2; ++o) {
+        ASSERT_EQ(a[o], b[o]) << to_string(mode) << " x = " << x[0] << ", " << x[1];
+        ASSERT_EQ(ma[o], a[o]);
+        ASSERT_EQ(mb[o], b[o]);
+        ASSERT_EQ(sa[o], sb[o]);
+      }
+    }
+    // Without a table the same numbers come from the trees
+    const Eigen::MatrixXd with_table = f.predict(d.X);
+    f.set_table_max_bytes(0);
+    EXPECT_FALSE(f.has_table());
+    EXPECT_TRUE((f.predict(d.X).array() == with_table.array()).all());
   }
 }
 

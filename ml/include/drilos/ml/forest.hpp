@@ -39,6 +39,9 @@ struct ForestSettings {
   MultiOutput mode = MultiOutput::per_output;   // see above
   int n_threads = 0;                            // OpenMP threads for fit/batch predict; 0 = default
   bool oob_score = true;                        // compute out-of-bag R² (needs bootstrap)
+  // Exact prediction table (see Forest::has_table): built when its size stays below this;
+  // 0 = never. A prediction option, not stored in forest files.
+  std::size_t table_max_bytes = std::size_t{32} << 20;
 };
 
 const char* to_string(MultiOutput mode);
@@ -65,11 +68,17 @@ class Forest {
                     std::vector<std::string> input_names = {},
                     std::vector<std::string> output_names = {});
 
-  // One point: x[n_inputs()] -> y[n_outputs()]; no allocation, thread-safe.
+  // One point: x[n_inputs()] -> y[n_outputs()]; no allocation, thread-safe. Uses the
+  // prediction table when there is one, else descends the trees; both give the same bits.
+  // x must be finite (NaN compares as "not greater" and goes left at every split).
   void predict(const double* x, double* y) const;
   // One point with the spread across trees: mean and standard deviation (population,
-  // over the trees predicting each output) of the per-tree predictions.
+  // over the trees predicting each output) of the per-tree predictions. `mean` is
+  // bit-identical to predict().
   void predict_spread(const double* x, double* mean, double* sd) const;
+  // The same two, always by descending the trees (blocks of trees in lockstep).
+  void predict_trees(const double* x, double* y) const;
+  void predict_spread_trees(const double* x, double* mean, double* sd) const;
   // Batch: X (m x p) -> m x q (parallel over rows).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
   // Batch spread across trees: m x q standard deviations.
@@ -82,6 +91,16 @@ class Forest {
   const ForestSettings& settings() const { return settings_; }
   int n_training_samples() const { return n_train_; }
   std::size_t n_nodes() const { return nodes_.size(); }
+
+  // Prediction table: a forest is constant on the cells of the grid cut by all its split
+  // thresholds, so with few inputs (and few distinct thresholds) the mean and spread of
+  // every cell can be stored; a prediction is then one binary search per input and one
+  // read. Cell values are summed over the trees in the same order as the tree descent, so
+  // both give the same bits. Built after fit and load when it fits table_max_bytes.
+  bool has_table() const { return !table_mean_.empty(); }
+  std::size_t table_bytes() const { return (table_mean_.size() + table_sd_.size()) * sizeof(double); }
+  // Rebuilds (or drops, with 0) the table for a new size limit.
+  void set_table_max_bytes(std::size_t max_bytes);
 
   // Mean decrease in impurity, p x q, each column normalised to sum 1 (scikit-learn's
   // feature_importances_: per-tree normalised, averaged over trees, renormalised). In joint
@@ -117,6 +136,23 @@ class Forest {
   std::vector<int> group_tree_begin_;       // n_groups + 1 offsets into trees
   Eigen::MatrixXd mdi_;                     // p x q
   Eigen::VectorXd oob_r2_;                  // q
+
+  // Prediction structures derived from the nodes by prepare() (after fit and load).
+  void prepare();
+  void build_table();
+  // Descent layout: per tree breadth-first, leaves loop onto themselves (value +inf,
+  // feature 0, child = own index) so a block of trees can descend in lockstep without
+  // branches; walk_leaf_value_ (one output) or walk_leaf_offset_ (joint) per node.
+  std::vector<Node> walk_nodes_;
+  std::vector<double> walk_leaf_value_;
+  std::vector<std::int32_t> walk_leaf_offset_;
+  // Table: sorted distinct thresholds per input (cut_begin_ offsets into cuts_), cell
+  // strides, and per cell q means and q standard deviations (row-major cell index).
+  std::vector<double> cuts_;
+  std::vector<std::int64_t> cut_begin_;
+  std::vector<std::int64_t> cell_stride_;
+  std::vector<double> table_mean_;
+  std::vector<double> table_sd_;
 };
 
 }  // namespace drilos::ml
