@@ -6,11 +6,11 @@ add_library(drilos_ml STATIC
   src/forest_predict.cpp
   src/forest_io.cpp
   src/dataset.cpp
-  src/metrics.cpp)
+  src/metrics.cpp
+  src/train.cpp)
 add_library(drilos::ml ALIAS drilos_ml)
 target_include_directories(drilos_ml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(drilos_ml PUBLIC drilos::base Eigen3::Eigen OpenMP::OpenMP_CXX
                                 PRIVATE drilos_warnings)
-# Same bits on every path: no fused multiply-add contraction (tree descent and prediction
-# table must agree exactly; see forest_predict.cpp).
+# No fused multiply-add contraction: the same sums on every path and machine flag set.
 target_compile_options(drilos_ml PRIVATE -ffp-contract=off)

@@ -6,3 +6,5 @@ function(drilos_add_executable)
   target_link_libraries(${E_NAME} PRIVATE ${E_LIBS} CLI11::CLI11 drilos_warnings)
   target_compile_definitions(${E_NAME} PRIVATE DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+
+drilos_add_executable(NAME drilos-train SOURCES train_main.cpp LIBS drilos::ml)

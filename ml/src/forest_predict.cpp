@@ -1,9 +1,6 @@
-// Prediction: lockstep descent of blocks of trees over a branch-free node layout, and the
-// exact prediction table for forests over few inputs.
-//
-// Both paths sum the per-tree values in tree order with the same operations, so they give
-// the same bits (the library is compiled with -ffp-contract=off). The spread uses Welford's
-// update with reciprocals of the tree count taken from one shared table.
+// Prediction: lockstep descent of blocks of trees over a branch-free node layout, exact
+// fixed-point sums of the leaf values, and the prediction table for forests over few
+// inputs (see forest.hpp). The spread on the tree path uses Welford's update.
 #include <omp.h>
 
 #include <algorithm>
@@ -16,7 +13,12 @@
 namespace drilos::ml {
 namespace {
 
-constexpr int kBlock = 8;  // trees descended in lockstep
+constexpr int kBlock = 8;       // trees descended in lockstep
+constexpr int kFixedBits = 100;  // span of leaf values allowed in the exact sums
+using detail::Fixed;
+
+// Exact sum (in units of 2^unit) -> double: one rounding, then the exact power-of-2 scaling.
+inline double fixed_to_double(Fixed sum, int unit) { return std::ldexp(static_cast<double>(sum), unit); }
 
 // Visits the leaf (global walk-node index) of every tree in [t0, t1) for x, in tree order.
 template <class Visit>
@@ -56,7 +58,7 @@ inline void for_each_leaf(const Node* walk, const std::int64_t* begin, int t0, i
   }
 }
 
-// 1 / c for c = 0 .. n (entry 0 unused), shared by the tree and table paths.
+// 1 / c for c = 0 .. n (entry 0 unused).
 const std::vector<double>& reciprocals(int n) {
   static thread_local std::vector<double> inv;
   if (static_cast<int>(inv.size()) <= n) {
@@ -67,8 +69,7 @@ const std::vector<double>& reciprocals(int n) {
   return inv;
 }
 
-// Welford step with the running sum S (so the mean stays Σv / n exactly as in predict):
-// prev = S/(c−1), S += v, M2 += (v − prev)(v − S/c).
+// Welford step with the running sum S: prev = S/(c−1), S += v, M2 += (v − prev)(v − S/c).
 inline void welford(double& sum, double& m2, double v, int count, const double* inv) {
   const double prev = count > 1 ? sum * inv[count - 1] : 0.0;
   sum += v;
@@ -78,40 +79,84 @@ inline void welford(double& sum, double& m2, double v, int count, const double* 
 }  // namespace
 
 void Forest::prepare() {
-  // Descent layout: breadth-first per tree, self-looping leaves
-  const int n_trees = static_cast<int>(tree_begin_.size()) - 1;
+  const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
   const int k = values_per_leaf_;
+  const int q = n_outputs_;
+
+  // Fixed-point unit per output: 2^(lowest mantissa bit of any of its leaf values)
+  std::vector<int> e_high(static_cast<std::size_t>(q), std::numeric_limits<int>::min());
+  std::vector<int> e_low(static_cast<std::size_t>(q), std::numeric_limits<int>::max());
+  const auto scan = [&](double v, int o) {
+    if (v == 0.0) return;
+    int e = 0;
+    std::frexp(v, &e);  // |v| < 2^e, lowest bit >= 2^(e − 53)
+    e_high[o] = std::max(e_high[o], e);
+    e_low[o] = std::min(e_low[o], e - 53);
+  };
+  if (k == 1) {
+    for (int g = 0; g < n_groups; ++g)
+      for (std::int64_t j = tree_begin_[group_tree_begin_[g]]; j < tree_begin_[group_tree_begin_[g + 1]]; ++j)
+        if (nodes_[j].feature < 0) scan(nodes_[j].value, g);
+  } else {
+    for (std::size_t i = 0; i < leaf_values_.size(); ++i) scan(leaf_values_[i], static_cast<int>(i % k));
+  }
+  exact_sums_ = true;
+  unit_exp_.assign(static_cast<std::size_t>(q), 0);
+  for (int o = 0; o < q; ++o) {
+    if (e_high[o] == std::numeric_limits<int>::min()) continue;  // all zero
+    unit_exp_[o] = e_low[o];
+    if (e_high[o] - e_low[o] > kFixedBits || e_low[o] < -1000) exact_sums_ = false;
+  }
+  // Exact integer multiple of 2^unit (ldexp by a power of 2 is exact here)
+  const auto to_fixed = [&](double v, int o) { return static_cast<Fixed>(std::ldexp(v, -unit_exp_[o])); };
+
+  // Descent layout: breadth-first per tree, self-looping leaves
   walk_nodes_.assign(nodes_.size(), Node{});
-  if (k == 1) walk_leaf_value_.assign(nodes_.size(), 0.0);
-  else walk_leaf_offset_.assign(nodes_.size(), 0);
+  walk_leaf_value_.clear();
+  walk_leaf_offset_.clear();
+  leaf_fixed_.clear();
+  if (k == 1) {
+    walk_leaf_value_.assign(nodes_.size(), 0.0);
+    if (exact_sums_) leaf_fixed_.assign(nodes_.size(), 0);
+  } else {
+    walk_leaf_offset_.assign(nodes_.size(), 0);
+    if (exact_sums_)
+      for (std::size_t i = 0; i < leaf_values_.size(); ++i)
+        leaf_fixed_.push_back(to_fixed(leaf_values_[i], static_cast<int>(i % k)));
+  }
   std::vector<std::int32_t> order;
   std::vector<std::int32_t> new_index;
-  for (int t = 0; t < n_trees; ++t) {
-    const Node* tree = nodes_.data() + tree_begin_[t];
-    const auto size = static_cast<std::int32_t>(tree_begin_[t + 1] - tree_begin_[t]);
-    order.assign(1, 0);
-    new_index.assign(static_cast<std::size_t>(size), 0);
-    for (std::size_t head = 0; head < order.size(); ++head) {
-      const Node& nd = tree[order[head]];
-      if (nd.feature < 0) continue;
-      new_index[nd.child] = static_cast<std::int32_t>(order.size());
-      order.push_back(nd.child);
-      new_index[nd.child + 1] = static_cast<std::int32_t>(order.size());
-      order.push_back(nd.child + 1);
-    }
-    Node* out = walk_nodes_.data() + tree_begin_[t];
-    for (std::int32_t i = 0; i < size; ++i) {
-      const Node& nd = tree[order[i]];
-      const std::int64_t g = tree_begin_[t] + i;
-      if (nd.feature >= 0) {
-        out[i] = Node{nd.value, nd.feature, new_index[nd.child]};
-      } else {
+  for (int g = 0; g < n_groups; ++g)
+    for (int t = group_tree_begin_[g]; t < group_tree_begin_[g + 1]; ++t) {
+      const Node* tree = nodes_.data() + tree_begin_[t];
+      const auto size = static_cast<std::int32_t>(tree_begin_[t + 1] - tree_begin_[t]);
+      order.assign(1, 0);
+      new_index.assign(static_cast<std::size_t>(size), 0);
+      for (std::size_t head = 0; head < order.size(); ++head) {
+        const Node& nd = tree[order[head]];
+        if (nd.feature < 0) continue;
+        new_index[nd.child] = static_cast<std::int32_t>(order.size());
+        order.push_back(nd.child);
+        new_index[nd.child + 1] = static_cast<std::int32_t>(order.size());
+        order.push_back(nd.child + 1);
+      }
+      Node* out = walk_nodes_.data() + tree_begin_[t];
+      for (std::int32_t i = 0; i < size; ++i) {
+        const Node& nd = tree[order[i]];
+        const std::int64_t at = tree_begin_[t] + i;
+        if (nd.feature >= 0) {
+          out[i] = Node{nd.value, nd.feature, new_index[nd.child]};
+          continue;
+        }
         out[i] = Node{std::numeric_limits<double>::infinity(), 0, i};
-        if (k == 1) walk_leaf_value_[g] = nd.value;
-        else walk_leaf_offset_[g] = nd.child;
+        if (k == 1) {
+          walk_leaf_value_[at] = nd.value;
+          if (exact_sums_) leaf_fixed_[at] = to_fixed(nd.value, g);
+        } else {
+          walk_leaf_offset_[at] = nd.child;
+        }
       }
     }
-  }
   build_table();
 }
 
@@ -122,22 +167,48 @@ void Forest::set_table_max_bytes(std::size_t max_bytes) {
 
 void Forest::predict_trees(const double* x, double* y) const {
   const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
+  const Node* walk = walk_nodes_.data();
+  const std::int64_t* begin = tree_begin_.data();
   if (values_per_leaf_ == 1) {
     // One forest per output: one value per leaf
     for (int g = 0; g < n_groups; ++g) {
       const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
-      double sum = 0.0;
-      for_each_leaf(walk_nodes_.data(), tree_begin_.data(), t0, t1, x,
-                    [&](std::int64_t leaf) { sum += walk_leaf_value_[leaf]; });
-      y[g] = sum / (t1 - t0);
+      if (exact_sums_) {
+        Fixed sum = 0;
+        for_each_leaf(walk, begin, t0, t1, x, [&](std::int64_t leaf) { sum += leaf_fixed_[leaf]; });
+        y[g] = fixed_to_double(sum, unit_exp_[g]) / (t1 - t0);
+      } else {
+        double sum = 0.0;
+        for_each_leaf(walk, begin, t0, t1, x, [&](std::int64_t leaf) { sum += walk_leaf_value_[leaf]; });
+        y[g] = sum / (t1 - t0);
+      }
     }
     return;
   }
   // One joint forest: q values per leaf
   const int q = n_outputs_;
   const int n_trees = group_tree_begin_[1];
+  if (exact_sums_) {
+    Fixed sum[16] = {};
+    if (q <= 16) {
+      for_each_leaf(walk, begin, 0, n_trees, x, [&](std::int64_t leaf) {
+        const Fixed* v = leaf_fixed_.data() + walk_leaf_offset_[leaf];
+        for (int o = 0; o < q; ++o) sum[o] += v[o];
+      });
+      for (int o = 0; o < q; ++o) y[o] = fixed_to_double(sum[o], unit_exp_[o]) / n_trees;
+      return;
+    }
+    // More than 16 outputs: one output at a time (no allocation)
+    for (int o = 0; o < q; ++o) {
+      Fixed s = 0;
+      for_each_leaf(walk, begin, 0, n_trees, x,
+                    [&](std::int64_t leaf) { s += leaf_fixed_[walk_leaf_offset_[leaf] + o]; });
+      y[o] = fixed_to_double(s, unit_exp_[o]) / n_trees;
+    }
+    return;
+  }
   for (int o = 0; o < q; ++o) y[o] = 0.0;
-  for_each_leaf(walk_nodes_.data(), tree_begin_.data(), 0, n_trees, x, [&](std::int64_t leaf) {
+  for_each_leaf(walk, begin, 0, n_trees, x, [&](std::int64_t leaf) {
     const double* v = leaf_values_.data() + walk_leaf_offset_[leaf];
     for (int o = 0; o < q; ++o) y[o] += v[o];
   });
@@ -145,6 +216,7 @@ void Forest::predict_trees(const double* x, double* y) const {
 }
 
 void Forest::predict_spread_trees(const double* x, double* mean, double* sd) const {
+  // Spread by Welford's update over the trees; mean as predict_trees (same bits)
   const int q = n_outputs_;
   const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
   for (int o = 0; o < q; ++o) mean[o] = sd[o] = 0.0;
@@ -164,154 +236,198 @@ void Forest::predict_spread_trees(const double* x, double* mean, double* sd) con
       });
     }
     const int o0 = values_per_leaf_ == 1 ? g : 0, o1 = values_per_leaf_ == 1 ? g + 1 : q;
-    for (int o = o0; o < o1; ++o) {
-      mean[o] /= (t1 - t0);
-      sd[o] = std::sqrt(std::max(0.0, sd[o] * inv[t1 - t0]));
-    }
+    for (int o = o0; o < o1; ++o) sd[o] = std::sqrt(std::max(0.0, sd[o] * inv[t1 - t0]));
   }
+  predict_trees(x, mean);
 }
 
+std::size_t Forest::table_bytes() const {
+  std::size_t b = 0;
+  for (const auto& t : tables_) b += (t.mean.size() + t.sd.size() + t.cuts.size()) * sizeof(double);
+  return b;
+}
+
+namespace {
+
+// Number of entries of sorted[0..n) below x (branch-free lower bound; NaN gives 0).
+inline std::int64_t count_below(const double* sorted, std::int64_t n, double x) {
+  if (n == 0) return 0;
+  const double* base = sorted;
+  while (n > 1) {
+    const std::int64_t half = n / 2;
+    base = base[half - 1] < x ? base + half : base;
+    n -= half;
+  }
+  return (base - sorted) + (*base < x ? 1 : 0);
+}
+
+}  // namespace
+
 void Forest::build_table() {
-  cuts_.clear();
-  cut_begin_.clear();
-  cell_stride_.clear();
-  table_mean_.clear();
-  table_sd_.clear();
-  const int p = n_inputs_, q = n_outputs_;
-  if (settings_.table_max_bytes == 0 || nodes_.empty()) return;
-
-  // Distinct thresholds per input; cell c_f of input f is (cut[c_f − 1], cut[c_f]]
-  std::vector<std::vector<double>> cut(static_cast<std::size_t>(p));
-  for (const Node& nd : nodes_)
-    if (nd.feature >= 0) cut[nd.feature].push_back(nd.value);
-  double cells = 1.0;
-  for (auto& c : cut) {
-    std::sort(c.begin(), c.end());
-    c.erase(std::unique(c.begin(), c.end()), c.end());
-    cells *= static_cast<double>(c.size() + 1);
-  }
-  if (cells * q * 2.0 * sizeof(double) > static_cast<double>(settings_.table_max_bytes)) return;
-  const auto n_cells = static_cast<std::int64_t>(cells);
-  cut_begin_.push_back(0);
-  for (const auto& c : cut) {
-    cuts_.insert(cuts_.end(), c.begin(), c.end());
-    cut_begin_.push_back(static_cast<std::int64_t>(cuts_.size()));
-  }
-  cell_stride_.assign(static_cast<std::size_t>(p), 1);
-  for (int f = p - 2; f >= 0; --f)
-    cell_stride_[f] = cell_stride_[f + 1] * static_cast<std::int64_t>(cut[f + 1].size() + 1);
-
-  table_mean_.assign(static_cast<std::size_t>(n_cells) * q, 0.0);
-  table_sd_.assign(static_cast<std::size_t>(n_cells) * q, 0.0);
+  tables_.clear();
+  const int p = n_inputs_;
+  if (settings_.table_max_bytes == 0 || nodes_.empty() || p > 16 || values_per_leaf_ > 16 || !exact_sums_)
+    return;
   const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
   const int k = values_per_leaf_;
-  const auto dim0 = static_cast<std::int32_t>(cut[0].size() + 1);
 
-  // Every tree adds its leaf values to the cells of each leaf's box, trees in order.
-  // Threads own slabs of the first input's cells, so each cell is updated in tree order.
+  // Grid of each group: distinct thresholds per input; cell c_f is (cut[c_f − 1], cut[c_f]]
+  std::vector<std::vector<std::vector<double>>> cut(static_cast<std::size_t>(n_groups));
+  double mean_bytes = 0.0;
+  for (int g = 0; g < n_groups; ++g) {
+    cut[g].resize(static_cast<std::size_t>(p));
+    for (std::int64_t j = tree_begin_[group_tree_begin_[g]]; j < tree_begin_[group_tree_begin_[g + 1]]; ++j)
+      if (nodes_[j].feature >= 0) cut[g][nodes_[j].feature].push_back(nodes_[j].value);
+    double cells = 1.0;
+    for (auto& c : cut[g]) {
+      std::sort(c.begin(), c.end());
+      c.erase(std::unique(c.begin(), c.end()), c.end());
+      cells *= static_cast<double>(c.size() + 1);
+    }
+    mean_bytes += cells * k * sizeof(double);
+    // Exact corner sums need 2^p * leaves * 2^100 < 2^127
+    double leaves = 0.0;
+    for (std::int64_t j = tree_begin_[group_tree_begin_[g]]; j < tree_begin_[group_tree_begin_[g + 1]]; ++j)
+      leaves += nodes_[j].feature < 0 ? 1.0 : 0.0;
+    if (std::ldexp(leaves, p) >= 0x1.0p26) return;
+  }
+  // Memory while building: final means (8 B), exact sums (16 B), spreads (8 B) per value
+  const auto budget = static_cast<double>(settings_.table_max_bytes);
+  if (3.0 * mean_bytes > budget) return;
+  const bool with_sd = 4.0 * mean_bytes <= budget;
+
+  tables_.resize(static_cast<std::size_t>(n_groups));
   const int n_threads = settings_.n_threads > 0 ? settings_.n_threads : omp_get_max_threads();
-  const int n_slabs = std::min<int>(dim0, 4 * n_threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_threads)
-  for (int slab = 0; slab < n_slabs; ++slab) {
-    const auto s_lo = static_cast<std::int32_t>(static_cast<std::int64_t>(dim0) * slab / n_slabs);
-    const auto s_hi = static_cast<std::int32_t>(static_cast<std::int64_t>(dim0) * (slab + 1) / n_slabs);
-    // Stack of boxes, flat: node, lo[p], hi[p] (cell index range [lo, hi) per input)
-    const int w = 1 + 2 * p;
-    std::vector<std::int32_t> stack, box(static_cast<std::size_t>(w)), cell(static_cast<std::size_t>(p));
-    for (int g = 0; g < n_groups; ++g) {
-      const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
-      const double* inv = reciprocals(t1 - t0).data();
-      const int o0 = k == 1 ? g : 0;
-      for (int t = t0; t < t1; ++t) {
-        const int count = t - t0 + 1;
-        const Node* tree = nodes_.data() + tree_begin_[t];
-        stack.assign(static_cast<std::size_t>(w), 0);
-        for (int f = 0; f < p; ++f) stack[1 + p + f] = static_cast<std::int32_t>(cut[f].size() + 1);
-        stack[1] = s_lo;
-        stack[1 + p] = s_hi;
-        while (!stack.empty()) {
-          std::copy(stack.end() - w, stack.end(), box.begin());
-          stack.resize(stack.size() - w);
-          std::int32_t* lo = box.data() + 1;
-          std::int32_t* hi = box.data() + 1 + p;
-          const Node& nd = tree[box[0]];
-          if (nd.feature >= 0) {
-            // Split at cut j: left keeps cells <= j, right cells > j
-            const int f = nd.feature;
-            const auto j = static_cast<std::int32_t>(
-                std::lower_bound(cut[f].begin(), cut[f].end(), nd.value) - cut[f].begin());
-            const std::int32_t lo_f = lo[f], hi_f = hi[f];
-            if (std::max(lo_f, j + 1) < hi_f) {  // right child
-              box[0] = nd.child + 1;
-              lo[f] = std::max(lo_f, j + 1);
-              stack.insert(stack.end(), box.begin(), box.end());
-              lo[f] = lo_f;
-            }
-            if (lo_f < std::min(hi_f, j + 1)) {  // left child
-              box[0] = nd.child;
-              hi[f] = std::min(hi_f, j + 1);
-              stack.insert(stack.end(), box.begin(), box.end());
-            }
-            continue;
+  for (int g = 0; g < n_groups; ++g) {
+    Table& T = tables_[g];
+    T.cut_begin.push_back(0);
+    for (const auto& c : cut[g]) {
+      T.cuts.insert(T.cuts.end(), c.begin(), c.end());
+      T.cut_begin.push_back(static_cast<std::int64_t>(T.cuts.size()));
+    }
+    std::vector<std::int64_t> dim(static_cast<std::size_t>(p));
+    for (int f = 0; f < p; ++f) dim[f] = static_cast<std::int64_t>(cut[g][f].size() + 1);
+    T.stride.assign(static_cast<std::size_t>(p), 1);
+    for (int f = p - 2; f >= 0; --f) T.stride[f] = T.stride[f + 1] * dim[f + 1];
+    const std::int64_t n_cells = T.stride[0] * dim[0];
+    std::vector<Fixed> sum(static_cast<std::size_t>(n_cells * k), 0);
+    if (with_sd) T.sd.assign(static_cast<std::size_t>(n_cells * k), 0.0);
+    const int o0 = k == 1 ? g : 0;
+
+    // Difference array: each leaf adds ±v (and ±v²) at the corners of its cell box
+    const int t0 = group_tree_begin_[g], t1 = group_tree_begin_[g + 1];
+    const int w = 1 + 2 * p;  // stack entry: node, lo[p], hi[p] (cell range [lo, hi))
+    std::vector<std::int32_t> stack, box(static_cast<std::size_t>(w));
+    for (int t = t0; t < t1; ++t) {
+      const Node* tree = nodes_.data() + tree_begin_[t];
+      stack.assign(static_cast<std::size_t>(w), 0);
+      for (int f = 0; f < p; ++f) stack[1 + p + f] = static_cast<std::int32_t>(dim[f]);
+      while (!stack.empty()) {
+        std::copy(stack.end() - w, stack.end(), box.begin());
+        stack.resize(stack.size() - w);
+        std::int32_t* lo = box.data() + 1;
+        std::int32_t* hi = box.data() + 1 + p;
+        const Node& nd = tree[box[0]];
+        if (nd.feature >= 0) {
+          // Split at cut j: left keeps cells <= j, right cells > j
+          const int f = nd.feature;
+          const auto j = static_cast<std::int32_t>(
+              std::lower_bound(cut[g][f].begin(), cut[g][f].end(), nd.value) - cut[g][f].begin());
+          const std::int32_t lo_f = lo[f], hi_f = hi[f];
+          if (std::max(lo_f, j + 1) < hi_f) {
+            box[0] = nd.child + 1;
+            lo[f] = std::max(lo_f, j + 1);
+            stack.insert(stack.end(), box.begin(), box.end());
+            lo[f] = lo_f;
           }
-          // Leaf: Welford update of every cell in the box (odometer over the inputs)
-          const double* v = k == 1 ? &nd.value : leaf_values_.data() + nd.child;
-          std::copy(lo, lo + p, cell.begin());
-          while (true) {
-            std::int64_t c = 0;
-            for (int f = 0; f < p; ++f) c += cell[f] * cell_stride_[f];
-            double* m = table_mean_.data() + c * q + o0;
-            double* s = table_sd_.data() + c * q + o0;
-            for (int o = 0; o < k; ++o) welford(m[o], s[o], v[o], count, inv);
-            int f = p - 1;
-            while (f >= 0 && ++cell[f] == hi[f]) {
-              cell[f] = lo[f];
-              --f;
-            }
-            if (f < 0) break;
+          if (lo_f < std::min(hi_f, j + 1)) {
+            box[0] = nd.child;
+            hi[f] = std::min(hi_f, j + 1);
+            stack.insert(stack.end(), box.begin(), box.end());
+          }
+          continue;
+        }
+        const double* v = k == 1 ? &nd.value : leaf_values_.data() + nd.child;
+        Fixed vf[16];
+        for (int o = 0; o < k && o < 16; ++o)
+          vf[o] = static_cast<Fixed>(std::ldexp(v[o], -unit_exp_[o0 + o]));
+        for (int corner = 0; corner < (1 << p); ++corner) {
+          std::int64_t c = 0;
+          bool inside = true, negative = false;
+          for (int f = 0; f < p; ++f) {
+            const bool upper = (corner >> f) & 1;
+            const std::int32_t cf = upper ? hi[f] : lo[f];
+            if (cf == dim[f]) inside = false;  // beyond the grid: never summed
+            c += cf * T.stride[f];
+            negative ^= upper;
+          }
+          if (!inside) continue;
+          for (int o = 0; o < k; ++o) {
+            sum[c * k + o] += negative ? -vf[o] : vf[o];
+            if (with_sd) T.sd[c * k + o] += negative ? -v[o] * v[o] : v[o] * v[o];
           }
         }
       }
-      // Final mean and standard deviation of this group's outputs in the slab's cells
-      for (std::int64_t c = s_lo * cell_stride_[0]; c < s_hi * cell_stride_[0]; ++c)
-        for (int o = o0; o < o0 + k; ++o) {
-          table_mean_[c * q + o] /= (t1 - t0);
-          table_sd_[c * q + o] = std::sqrt(std::max(0.0, table_sd_[c * q + o] * inv[t1 - t0]));
-        }
     }
+
+    // Prefix sums along each input (exact for the means; lines in order for the spreads)
+    const auto prefix = [&](auto* a) {
+      for (int f = 0; f < p; ++f) {
+        const std::int64_t inner = T.stride[f] * k, outer = n_cells / (dim[f] * T.stride[f]);
+#pragma omp parallel for schedule(static) num_threads(n_threads) if (outer > 1)
+        for (std::int64_t b = 0; b < outer; ++b) {
+          auto* line = a + b * dim[f] * inner;
+          for (std::int64_t cf = 1; cf < dim[f]; ++cf)
+            for (std::int64_t i = 0; i < inner; ++i) line[cf * inner + i] += line[(cf - 1) * inner + i];
+        }
+      }
+    };
+    prefix(sum.data());
+    if (with_sd) prefix(T.sd.data());
+    // Mean = (exact Σv rounded once) / n, as the descent; sd = sqrt(E[v²] − mean²)
+    const double n_trees = t1 - t0;
+    T.mean.resize(static_cast<std::size_t>(n_cells * k));
+    for (std::int64_t c = 0; c < n_cells; ++c)
+      for (int o = 0; o < k; ++o) {
+        const std::int64_t i = c * k + o;
+        T.mean[i] = fixed_to_double(sum[i], unit_exp_[o0 + o]) / n_trees;
+        if (with_sd) T.sd[i] = std::sqrt(std::max(0.0, T.sd[i] / n_trees - T.mean[i] * T.mean[i]));
+      }
   }
 }
 
 void Forest::predict(const double* x, double* y) const {
-  if (table_mean_.empty()) {
+  if (tables_.empty()) {
     predict_trees(x, y);
     return;
   }
-  // Cell of x: per input, the number of thresholds below x[f] (x == cut goes left)
-  std::int64_t c = 0;
-  for (int f = 0; f < n_inputs_; ++f) {
-    const double* b = cuts_.data() + cut_begin_[f];
-    const double* e = cuts_.data() + cut_begin_[f + 1];
-    c += (std::lower_bound(b, e, x[f]) - b) * cell_stride_[f];
+  // Per forest group: cell of x (per input, the number of thresholds below x[f]), then read
+  const int k = values_per_leaf_;
+  for (std::size_t g = 0; g < tables_.size(); ++g) {
+    const Table& T = tables_[g];
+    std::int64_t c = 0;
+    for (int f = 0; f < n_inputs_; ++f)
+      c += count_below(T.cuts.data() + T.cut_begin[f], T.cut_begin[f + 1] - T.cut_begin[f], x[f]) * T.stride[f];
+    const double* m = T.mean.data() + c * k;
+    for (int o = 0; o < k; ++o) y[g * k + o] = m[o];
   }
-  const double* m = table_mean_.data() + c * n_outputs_;
-  for (int o = 0; o < n_outputs_; ++o) y[o] = m[o];
 }
 
 void Forest::predict_spread(const double* x, double* mean, double* sd) const {
-  if (table_mean_.empty()) {
+  if (!has_spread_table()) {
     predict_spread_trees(x, mean, sd);
     return;
   }
-  std::int64_t c = 0;
-  for (int f = 0; f < n_inputs_; ++f) {
-    const double* b = cuts_.data() + cut_begin_[f];
-    const double* e = cuts_.data() + cut_begin_[f + 1];
-    c += (std::lower_bound(b, e, x[f]) - b) * cell_stride_[f];
-  }
-  for (int o = 0; o < n_outputs_; ++o) {
-    mean[o] = table_mean_[c * n_outputs_ + o];
-    sd[o] = table_sd_[c * n_outputs_ + o];
+  const int k = values_per_leaf_;
+  for (std::size_t g = 0; g < tables_.size(); ++g) {
+    const Table& T = tables_[g];
+    std::int64_t c = 0;
+    for (int f = 0; f < n_inputs_; ++f)
+      c += count_below(T.cuts.data() + T.cut_begin[f], T.cut_begin[f + 1] - T.cut_begin[f], x[f]) * T.stride[f];
+    for (int o = 0; o < k; ++o) {
+      mean[g * k + o] = T.mean[c * k + o];
+      sd[g * k + o] = T.sd[c * k + o];
+    }
   }
 }
 

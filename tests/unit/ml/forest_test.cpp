@@ -98,7 +98,7 @@ TEST(Forest, PredictionIsTreeMeanAndSpreadIsTreeStandardDeviation) {
         for (double vi : v) m += vi;
         m /= 30.0;
         for (double vi : v) s2 += (vi - m) * (vi - m);
-        EXPECT_NEAR(y[o], m, 1e-12 * std::abs(m));
+        EXPECT_NEAR(y[o], m, 1e-13 * std::abs(m));
         EXPECT_EQ(mean[o], y[o]);
         EXPECT_NEAR(sd[o], std::sqrt(s2 / 30.0), 1e-9 * std::sqrt(s2 / 30.0) + 1e-300);
       }
@@ -109,8 +109,9 @@ TEST(Forest, PredictionIsTreeMeanAndSpreadIsTreeStandardDeviation) {
   }
 }
 
-// The prediction table and the tree descent give the same bits, at random points, exactly
-// on split thresholds, and outside the training box.
+// The prediction table gives the tree descent's mean bit for bit (exact sums) and its
+// spread to rounding, at random points, exactly on split thresholds (cell boundaries) and
+// outside the training box.
 TEST(Forest, PredictionTableMatchesTreeDescentBitForBit) {
   const Dataset d = fixtures::one_relevant_input(150, 0.3, 12);
   Eigen::MatrixXd Y(d.n_samples(), 2);
@@ -119,10 +120,11 @@ TEST(Forest, PredictionTableMatchesTreeDescentBitForBit) {
   for (MultiOutput mode : {MultiOutput::per_output, MultiOutput::joint}) {
     Forest f = Forest::fit(d.X, Y, {.n_trees = 50, .mode = mode});
     ASSERT_TRUE(f.has_table()) << to_string(mode);
+    ASSERT_TRUE(f.has_spread_table()) << to_string(mode);
     std::vector<std::array<double, 2>> pts;
     Rng rng(3);
     for (int i = 0; i < 2000; ++i) pts.push_back({rng.uniform(-0.1, 1.1), rng.uniform(-0.1, 1.1)});
-    for (std::size_t j = 0; j < f.nodes().size(); j += 7)  // on thresholds
+    for (std::size_t j = 0; j < f.nodes().size(); j += 5)  // on thresholds
       if (f.nodes()[j].feature >= 0) {
         std::array<double, 2> x{rng.uniform(), rng.uniform()};
         x[f.nodes()[j].feature] = f.nodes()[j].value;
@@ -138,14 +140,14 @@ TEST(Forest, PredictionTableMatchesTreeDescentBitForBit) {
         ASSERT_EQ(a[o], b[o]) << to_string(mode) << " x = " << x[0] << ", " << x[1];
         ASSERT_EQ(ma[o], a[o]);
         ASSERT_EQ(mb[o], b[o]);
-        ASSERT_EQ(sa[o], sb[o]);
+        ASSERT_NEAR(sa[o], sb[o], 1e-6 * std::abs(b[o])) << to_string(mode);
       }
     }
-    // Without a table the same numbers come from the trees
+    // Without a table the numbers come from the trees
     const Eigen::MatrixXd with_table = f.predict(d.X);
     f.set_table_max_bytes(0);
     EXPECT_FALSE(f.has_table());
-    EXPECT_TRUE((f.predict(d.X).array() == with_table.array()).all());
+    EXPECT_TRUE((with_table.array() == f.predict(d.X).array()).all());
   }
 }
 

@@ -24,6 +24,10 @@
 
 namespace drilos::ml {
 
+namespace detail {
+__extension__ typedef __int128 Fixed;  // exact fixed-point sums of leaf values
+}
+
 enum class MultiOutput { joint, per_output };
 
 // Training options; defaults are the paper's (§2.6: 200 trees, depth 50, seed 2) with
@@ -41,7 +45,7 @@ struct ForestSettings {
   bool oob_score = true;                        // compute out-of-bag R² (needs bootstrap)
   // Exact prediction table (see Forest::has_table): built when its size stays below this;
   // 0 = never. A prediction option, not stored in forest files.
-  std::size_t table_max_bytes = std::size_t{32} << 20;
+  std::size_t table_max_bytes = std::size_t{128} << 20;
 };
 
 const char* to_string(MultiOutput mode);
@@ -92,13 +96,24 @@ class Forest {
   int n_training_samples() const { return n_train_; }
   std::size_t n_nodes() const { return nodes_.size(); }
 
+  // Exact sums: leaf values are multiples of 2^e_o for some e_o per output and span well
+  // under 100 bits, so predict sums them as 128-bit integers in units of 2^e_o: the sum
+  // over trees is exact, rounded once to double, then divided by the number of trees.
+  // Every path (tree descent, prediction table, any order) gives the same bits, and one
+  // fully grown tree returns its training targets exactly. (When a forest's leaf values
+  // span more than 100 bits, the descent sums doubles in tree order and there is no table.)
+  //
   // Prediction table: a forest is constant on the cells of the grid cut by all its split
-  // thresholds, so with few inputs (and few distinct thresholds) the mean and spread of
-  // every cell can be stored; a prediction is then one binary search per input and one
-  // read. Cell values are summed over the trees in the same order as the tree descent, so
-  // both give the same bits. Built after fit and load when it fits table_max_bytes.
-  bool has_table() const { return !table_mean_.empty(); }
-  std::size_t table_bytes() const { return (table_mean_.size() + table_sd_.size()) * sizeof(double); }
+  // thresholds, so with few inputs the mean (and spread) of every cell can be stored, per
+  // forest (one per output in per-output mode); a prediction is then one binary search
+  // per input and one read. Cells are filled from per-leaf box corners (a difference array
+  // of exact sums) and prefix sums, so the table mean equals the descent bit for bit; the
+  // table spread, from E[v²] − mean² in doubles, agrees with the descent's (Welford) to
+  // ~1e-9 relative. Built after fit and load when its build memory fits table_max_bytes
+  // (means first, spreads if there is room for both).
+  bool has_table() const { return !tables_.empty(); }
+  bool has_spread_table() const { return !tables_.empty() && !tables_.front().sd.empty(); }
+  std::size_t table_bytes() const;
   // Rebuilds (or drops, with 0) the table for a new size limit.
   void set_table_max_bytes(std::size_t max_bytes);
 
@@ -146,13 +161,19 @@ class Forest {
   std::vector<Node> walk_nodes_;
   std::vector<double> walk_leaf_value_;
   std::vector<std::int32_t> walk_leaf_offset_;
-  // Table: sorted distinct thresholds per input (cut_begin_ offsets into cuts_), cell
-  // strides, and per cell q means and q standard deviations (row-major cell index).
-  std::vector<double> cuts_;
-  std::vector<std::int64_t> cut_begin_;
-  std::vector<std::int64_t> cell_stride_;
-  std::vector<double> table_mean_;
-  std::vector<double> table_sd_;
+  // Tables, one per forest group: sorted distinct thresholds per input (cut_begin offsets
+  // into cuts), row-major cell strides, k means (and k standard deviations) per cell.
+  struct Table {
+    std::vector<double> cuts;
+    std::vector<std::int64_t> cut_begin;
+    std::vector<std::int64_t> stride;
+    std::vector<double> mean;
+    std::vector<double> sd;
+  };
+  std::vector<Table> tables_;
+  bool exact_sums_ = false;
+  std::vector<int> unit_exp_;                 // per output: fixed-point unit 2^unit_exp_
+  std::vector<detail::Fixed> leaf_fixed_;     // per walk node (one output) / per leaf value
 };
 
 }  // namespace drilos::ml
