@@ -9,3 +9,4 @@ function(drilos_add_bench)
 endfunction()
 
 drilos_add_bench(NAME bench_calibrate SOURCES bench_calibrate.cpp LIBS drilos::calib)
+drilos_add_bench(NAME bench_forest SOURCES bench_forest.cpp LIBS drilos::ml)
