@@ -9,3 +9,7 @@ endfunction()
 
 drilos_add_executable(NAME drilos-pack SOURCES pack_main.cpp LIBS drilos::core)
 drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::core)
+# Experiment processing and calibration (calib/)
+drilos_add_executable(NAME drilos-experiment SOURCES experiment_main.cpp LIBS drilos::calib)
+drilos_add_executable(NAME drilos-calibrate SOURCES calibrate_main.cpp LIBS drilos::calib)
+drilos_add_executable(NAME drilos-train SOURCES train_main.cpp LIBS drilos::ml)

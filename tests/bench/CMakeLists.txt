@@ -14,3 +14,6 @@ drilos_add_bench(NAME bench_dem SOURCES bench_dem.cpp LIBS drilos::core)
 # --- observables (branch obs) ---
 drilos_add_bench(NAME bench_observables SOURCES bench_observables.cpp LIBS drilos::core)
 # --- end observables ---
+
+drilos_add_bench(NAME bench_calibrate SOURCES bench_calibrate.cpp LIBS drilos::calib)
+drilos_add_bench(NAME bench_forest SOURCES bench_forest.cpp LIBS drilos::ml)

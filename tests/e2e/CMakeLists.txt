@@ -32,3 +32,95 @@ foreach(case ok unknown_key mistyped bad_value no_preset)
             ${CMAKE_CURRENT_BINARY_DIR}/pack_${case} ${case})
   set_tests_properties(e2e.pack.${case} PROPERTIES TIMEOUT 120 LABELS e2e)
 endforeach()
+# --- calib: drilos-experiment and drilos-calibrate --------------------------------------
+set(CALIB_E2E ${CMAKE_CURRENT_BINARY_DIR}/calib)
+file(MAKE_DIRECTORY ${CALIB_E2E})
+set(CALIB_DATA ${PROJECT_SOURCE_DIR}/data)
+set(CALIB_SHARED ${PROJECT_SOURCE_DIR}/../shared)
+
+# The shipped synthetic experiment reduces to empirical.csv with both treatments
+add_test(NAME calib.experiment_shipped_synthetic
+  COMMAND drilos-experiment ${CALIB_DATA}/synthetic_experiment/manifest.csv
+          -o ${CALIB_E2E}/empirical.csv --samples ${CALIB_E2E}/samples.csv --curves ${CALIB_E2E}/curves)
+set_tests_properties(calib.experiment_shipped_synthetic PROPERTIES
+  PASS_REGULAR_EXPRESSION "matrix +40 +2\\.3[0-9]*e-05.*coated +40 +4\\.4[0-9]*e-06"
+  FIXTURES_SETUP calib_empirical)
+# Synthesis writes a fresh experiment
+add_test(NAME calib.experiment_synthesize
+  COMMAND drilos-experiment --synthesize ${CALIB_E2E}/synthetic --n-samples 5 --max-suction 7000)
+set_tests_properties(calib.experiment_synthesize PROPERTIES PASS_REGULAR_EXPRESSION "10 samples")
+# Bad input: a manifest without the tensiometer column
+file(WRITE ${CALIB_E2E}/bad_manifest.csv "sample,treatment,laser,initial_height_mm\nm1,matrix,l.csv,10\n")
+add_test(NAME calib.experiment_missing_column COMMAND drilos-experiment ${CALIB_E2E}/bad_manifest.csv -o ${CALIB_E2E}/x.csv)
+set_tests_properties(calib.experiment_missing_column PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: .*bad_manifest.csv: header: .*expected a column 'tensiometer'")
+
+# A forest trained by drilos-train on the shared reference sweep (paper settings)
+add_test(NAME calib.reference_forest
+  COMMAND drilos-train ${CALIB_SHARED}/data/rf/dem_n250_train.csv --inputs x1,x2 --outputs y_a,y_b,y_c
+          -o ${CALIB_E2E}/forest.h5)
+set_tests_properties(calib.reference_forest PROPERTIES FIXTURES_SETUP calib_forest)
+
+# Calibrate Table 2 (matrix) and the synthetic reduction, with the identifiability check
+add_test(NAME calib.calibrate_table2_matrix
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_DATA}/empirical_table2.csv
+          --source empirical --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000
+          -o ${CALIB_E2E}/calibration.toml --json ${CALIB_E2E}/calibration.json --check-inside)
+set_tests_properties(calib.calibrate_table2_matrix PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "x1 .*FLAT.*wrote")
+add_test(NAME calib.calibrate_experiment_output
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_E2E}/empirical.csv
+          --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000 -o ${CALIB_E2E}/calibration_exp.toml
+          --micro-out ${CALIB_E2E}/micro.toml --micro-map x1=matrix.young --micro-map x2=matrix.bond_strength)
+set_tests_properties(calib.calibrate_experiment_output PROPERTIES
+  FIXTURES_REQUIRED "calib_forest;calib_empirical" PASS_REGULAR_EXPRESSION "three runs")
+# Bad input: bound names other than the forest's inputs, inverted bounds, empirical mean 0
+add_test(NAME calib.calibrate_wrong_names
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_DATA}/empirical_table2.csv
+          --source empirical --treatment matrix --bound young=6e6:9e6 --bound x2=400:1000 -o ${CALIB_E2E}/x.toml)
+set_tests_properties(calib.calibrate_wrong_names PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: .*forest.h5: bound 'young': found surrogate inputs \\{x1, x2\\}")
+add_test(NAME calib.calibrate_inverted_bounds
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_DATA}/empirical_table2.csv
+          --source empirical --treatment matrix --bound x1=9e6:6e6 --bound x2=400:1000 -o ${CALIB_E2E}/x.toml)
+set_tests_properties(calib.calibrate_inverted_bounds PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: .*bound 'x1'.*lower < upper")
+file(WRITE ${CALIB_E2E}/zero_mean.csv
+  "source,treatment,n_samples,a_per_Pa,a_se_per_Pa,b_per_Pa,b_se_per_Pa,c,c_se,x_star_Pa,x_star_se_Pa\nexp,matrix,40,2e-5,1e-6,0,1e-8,0.03,1e-3,,\n")
+add_test(NAME calib.calibrate_zero_empirical_mean
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_E2E}/zero_mean.csv
+          --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000 -o ${CALIB_E2E}/x.toml)
+set_tests_properties(calib.calibrate_zero_empirical_mean PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: .*empirical b.*non-zero")
+add_test(NAME calib.calibrate_unmapped_micro_parameter
+  COMMAND drilos-calibrate --forest ${CALIB_E2E}/forest.h5 --empirical ${CALIB_DATA}/empirical_table2.csv
+          --source empirical --treatment matrix --bound x1=6e6:9e6 --bound x2=400:1000
+          -o ${CALIB_E2E}/unmapped.toml --micro-out ${CALIB_E2E}/unmapped_micro.toml)
+set_tests_properties(calib.calibrate_unmapped_micro_parameter PROPERTIES
+  FIXTURES_REQUIRED calib_forest PASS_REGULAR_EXPRESSION "error: --micro-out: parameter 'x1'.*--micro-map x1=")
+# drilos-train on the shared reference CSVs (scikit-learn: R² 0.989 / 0.984 / 0.922)
+set(DRILOS_RF_DATA ${PROJECT_SOURCE_DIR}/../shared/data/rf)
+add_test(NAME e2e_train_shared_csv
+  COMMAND drilos-train ${DRILOS_RF_DATA}/dem_n250_train.csv --inputs x1,x2 --outputs y_a,y_b,y_c
+          --test ${DRILOS_RF_DATA}/dem_n250_test.csv -o ${CMAKE_CURRENT_BINARY_DIR}/train_n250/forest.h5
+          --report ${CMAKE_CURRENT_BINARY_DIR}/train_n250/report.json)
+set_tests_properties(e2e_train_shared_csv PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "output y_a: test R2 0\\.9[89][0-9]*, OOB.*output y_b: test R2 0\\.9[89].*output y_c: test R2 0\\.9[2-9].*forest written to")
+# Its report and forest exist and name the outputs
+add_test(NAME e2e_train_report_written
+  COMMAND sh -c "grep -q '\"test_r2\": {\"y_a\"' report.json && grep -q importance_permutation report.json && test -s forest.h5"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/train_n250)
+set_tests_properties(e2e_train_report_written PROPERTIES DEPENDS e2e_train_shared_csv)
+# Unknown column: clear error, exit 1, no forest or report left behind
+add_test(NAME e2e_train_unknown_column_fails_cleanly
+  COMMAND sh -c "rm -f bad.h5 bad.json; $<TARGET_FILE:drilos-train> ${DRILOS_RF_DATA}/dem_n250_train.csv --inputs x1,x9 --outputs y_a -o bad.h5 --report bad.json; rc=$?; test $rc -eq 1 && test ! -e bad.h5 && test ! -e bad.json"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME e2e_train_unknown_column_message
+  COMMAND drilos-train ${DRILOS_RF_DATA}/dem_n250_train.csv --inputs x1,x9 --outputs y_a -o ${CMAKE_CURRENT_BINARY_DIR}/bad2.h5)
+set_tests_properties(e2e_train_unknown_column_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: .*dem_n250_train.csv: input column 'x9': found no such column")
+# max_depth 0 is refused
+add_test(NAME e2e_train_max_depth_zero_fails
+  COMMAND drilos-train ${DRILOS_RF_DATA}/dem_n250_train.csv --inputs x1,x2 --outputs y_a --max-depth 0
+          -o ${CMAKE_CURRENT_BINARY_DIR}/bad3.h5)
+set_tests_properties(e2e_train_max_depth_zero_fails PROPERTIES PASS_REGULAR_EXPRESSION "error: .*max_depth")

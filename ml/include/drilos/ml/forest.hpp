@@ -24,6 +24,10 @@
 
 namespace drilos::ml {
 
+namespace detail {
+__extension__ typedef __int128 Fixed;  // exact fixed-point sums of leaf values
+}
+
 enum class MultiOutput { joint, per_output };
 
 // Training options; defaults are the paper's (§2.6: 200 trees, depth 50, seed 2) with
@@ -39,6 +43,9 @@ struct ForestSettings {
   MultiOutput mode = MultiOutput::per_output;   // see above
   int n_threads = 0;                            // OpenMP threads for fit/batch predict; 0 = default
   bool oob_score = true;                        // compute out-of-bag R² (needs bootstrap)
+  // Exact prediction table (see Forest::has_table): built when its size stays below this;
+  // 0 = never. A prediction option, not stored in forest files.
+  std::size_t table_max_bytes = std::size_t{128} << 20;
 };
 
 const char* to_string(MultiOutput mode);
@@ -65,11 +72,17 @@ class Forest {
                     std::vector<std::string> input_names = {},
                     std::vector<std::string> output_names = {});
 
-  // One point: x[n_inputs()] -> y[n_outputs()]; no allocation, thread-safe.
+  // One point: x[n_inputs()] -> y[n_outputs()]; no allocation, thread-safe. Uses the
+  // prediction table when there is one, else descends the trees; both give the same bits.
+  // x must be finite (NaN compares as "not greater" and goes left at every split).
   void predict(const double* x, double* y) const;
   // One point with the spread across trees: mean and standard deviation (population,
-  // over the trees predicting each output) of the per-tree predictions.
+  // over the trees predicting each output) of the per-tree predictions. `mean` is
+  // bit-identical to predict().
   void predict_spread(const double* x, double* mean, double* sd) const;
+  // The same two, always by descending the trees (blocks of trees in lockstep).
+  void predict_trees(const double* x, double* y) const;
+  void predict_spread_trees(const double* x, double* mean, double* sd) const;
   // Batch: X (m x p) -> m x q (parallel over rows).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
   // Batch spread across trees: m x q standard deviations.
@@ -82,6 +95,27 @@ class Forest {
   const ForestSettings& settings() const { return settings_; }
   int n_training_samples() const { return n_train_; }
   std::size_t n_nodes() const { return nodes_.size(); }
+
+  // Exact sums: leaf values are multiples of 2^e_o for some e_o per output and span well
+  // under 100 bits, so predict sums them as 128-bit integers in units of 2^e_o: the sum
+  // over trees is exact, rounded once to double, then divided by the number of trees.
+  // Every path (tree descent, prediction table, any order) gives the same bits, and one
+  // fully grown tree returns its training targets exactly. (When a forest's leaf values
+  // span more than 100 bits, the descent sums doubles in tree order and there is no table.)
+  //
+  // Prediction table: a forest is constant on the cells of the grid cut by all its split
+  // thresholds, so with few inputs the mean (and spread) of every cell can be stored, per
+  // forest (one per output in per-output mode); a prediction is then one binary search
+  // per input and one read. Cells are filled from per-leaf box corners (a difference array
+  // of exact sums) and prefix sums, so the table mean equals the descent bit for bit; the
+  // table spread, from E[v²] − mean² in doubles, agrees with the descent's (Welford) to
+  // ~1e-9 relative. Built after fit and load when its build memory fits table_max_bytes
+  // (means first, spreads if there is room for both).
+  bool has_table() const { return !tables_.empty(); }
+  bool has_spread_table() const { return !tables_.empty() && !tables_.front().sd.empty(); }
+  std::size_t table_bytes() const;
+  // Rebuilds (or drops, with 0) the table for a new size limit.
+  void set_table_max_bytes(std::size_t max_bytes);
 
   // Mean decrease in impurity, p x q, each column normalised to sum 1 (scikit-learn's
   // feature_importances_: per-tree normalised, averaged over trees, renormalised). In joint
@@ -117,6 +151,29 @@ class Forest {
   std::vector<int> group_tree_begin_;       // n_groups + 1 offsets into trees
   Eigen::MatrixXd mdi_;                     // p x q
   Eigen::VectorXd oob_r2_;                  // q
+
+  // Prediction structures derived from the nodes by prepare() (after fit and load).
+  void prepare();
+  void build_table();
+  // Descent layout: per tree breadth-first, leaves loop onto themselves (value +inf,
+  // feature 0, child = own index) so a block of trees can descend in lockstep without
+  // branches; walk_leaf_value_ (one output) or walk_leaf_offset_ (joint) per node.
+  std::vector<Node> walk_nodes_;
+  std::vector<double> walk_leaf_value_;
+  std::vector<std::int32_t> walk_leaf_offset_;
+  // Tables, one per forest group: sorted distinct thresholds per input (cut_begin offsets
+  // into cuts), row-major cell strides, k means (and k standard deviations) per cell.
+  struct Table {
+    std::vector<double> cuts;
+    std::vector<std::int64_t> cut_begin;
+    std::vector<std::int64_t> stride;
+    std::vector<double> mean;
+    std::vector<double> sd;
+  };
+  std::vector<Table> tables_;
+  bool exact_sums_ = false;
+  std::vector<int> unit_exp_;                 // per output: fixed-point unit 2^unit_exp_
+  std::vector<detail::Fixed> leaf_fixed_;     // per walk node (one output) / per leaf value
 };
 
 }  // namespace drilos::ml
