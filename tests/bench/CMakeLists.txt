@@ -7,3 +7,5 @@ function(drilos_add_bench)
   target_compile_definitions(${B_NAME} PRIVATE
     DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRILOS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endfunction()
+
+drilos_add_bench(NAME bench_pore SOURCES bench_pore.cpp LIBS drilos::core)

@@ -63,3 +63,34 @@ inline RsaPacking rsa_packing(int n, double r_min, double r_max, double solid_fr
 }
 
 }  // namespace drilos::test
+
+namespace drilos::test {
+
+// A dense polydisperse packing: face-centred cubic lattice of nx × ny × nz cells (4 spheres
+// each) with lattice spacing a [m], radii shrunk by a random factor in [1 − shrink_max, 1]
+// from the touching radius a / (2√2) and centres jittered by up to `jitter` × the room left,
+// so no two spheres overlap. Centres start a / 4 from the walls (spheres cut the walls).
+inline RsaPacking fcc_packing(int nx, int ny, int nz, double a, double shrink_max, double jitter,
+                              std::uint64_t seed) {
+  Rng rng(seed);
+  RsaPacking pk;
+  pk.box_hi = core::Vec3(nx * a, ny * a, nz * a);
+  const double r_touch = a / (2.0 * std::sqrt(2.0));
+  const core::Vec3 basis[4] = {core::Vec3(0, 0, 0), core::Vec3(0.5, 0.5, 0), core::Vec3(0.5, 0, 0.5),
+                               core::Vec3(0, 0.5, 0.5)};
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      for (int k = 0; k < nz; ++k)
+        for (const auto& b : basis) {
+          const double r = r_touch * (1.0 - shrink_max * rng.uniform());
+          // Move within the room left by the shrink (half of it, so neighbours never meet)
+          const double room = 0.5 * (r_touch - r) * jitter;
+          core::Vec3 c = (core::Vec3(i, j, k) + b) * a + core::Vec3(0.25 * a, 0.25 * a, 0.25 * a);
+          c += room * core::Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) / std::sqrt(3.0);
+          pk.position.push_back(c);
+          pk.radius.push_back(r);
+        }
+  return pk;
+}
+
+}  // namespace drilos::test

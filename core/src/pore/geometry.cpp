@@ -196,11 +196,31 @@ ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 
     out.entry = hi;
     return out;
   }
-  for (int it = 0; it < max_iterations && hi - lo > rel_tolerance * r_ins; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    if (msp_balance(f, void_area, mid) < 0.0) lo = mid; else hi = mid;
+  // Bracketed root search: regula falsi with the Illinois modification (superlinear, ~8
+  // evaluations instead of ~35 bisections for 1e-10), falling back to a bisection step
+  // whenever the secant point leaves the bracket; the bracket always holds the root
+  double a = lo, b = hi, fa = f_lo, fb = f_hi, x = 0.5 * (lo + hi), x_prev = hi;
+  int side = 0;
+  for (int it = 0; it < max_iterations; ++it) {
+    x = (a * fb - b * fa) / (fb - fa);
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
+    const double fx = msp_balance(f, void_area, x);
+    if (fx == 0.0) break;
+    if (fx < 0.0) {
+      a = x;
+      fa = fx;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = x;
+      fb = fx;
+      if (side == +1) fa *= 0.5;
+      side = +1;
+    }
+    if (b - a <= rel_tolerance * r_ins || std::abs(x - x_prev) <= rel_tolerance * r_ins) break;
+    x_prev = x;
   }
-  out.entry = 0.5 * (lo + hi);
+  out.entry = x;
   return out;
 }
 
@@ -225,14 +245,12 @@ double inscribed_sphere(const Vec3* c, const double* r, int n_spheres, const Pla
     k[row] = 1.0;
     scale = std::max(scale, std::abs(planes[j].height(c[0])));
   }
-  const Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
-  if (lu.rank() < 3) return 0.0;
+  // Degenerate (flat) cells have no unique tangent sphere: |det| relative to Π |row|
   const double det = M.determinant();
-  // Degenerate (flat) cells: no unique tangent sphere
-  if (!(std::abs(det) > 1e-12 * std::pow(scale, 2 * std::min(n_spheres - 1, 3)))) {
-    if (n_spheres > 1) return 0.0;
-  }
-  const Eigen::Vector3d u = lu.solve(b), v = lu.solve(k);
+  const double row_scale = M.row(0).norm() * M.row(1).norm() * M.row(2).norm();
+  if (!(std::abs(det) > 1e-12 * row_scale)) return 0.0;
+  const Eigen::Matrix3d Minv = M.inverse();
+  const Eigen::Vector3d u = Minv * b, v = Minv * k;
   const double A = v.squaredNorm() - 1.0;
   const double B = 2.0 * (u.dot(v) - r[0]);
   const double C = u.squaredNorm() - r[0] * r[0];

@@ -6,6 +6,7 @@
 // radius, centre, force factors) → wall-cap corrections → throats (area, normal, inscribed
 // and MS-P entry radii) → CSR adjacency.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -15,7 +16,6 @@
 // CGAL's TDS trips GCC's flow-based null-dereference check when inlined (false positive).
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Random.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
@@ -358,6 +358,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
 
   // Triangulate: spheres (weight r²) and the six fictitious spheres closing the box
+  using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto t_stage = Clock::now();
   auto tri = std::make_shared<detail::Triangulation>();
   {
     std::vector<std::pair<WPoint, std::int32_t>> pts;
@@ -375,12 +378,11 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
       c += rf * ctx.wall[f].outward();
       pts.emplace_back(WPoint(BPoint(c.x(), c.y(), c.z()), rf * rf), face_vertex_id(f));
     }
-    // CGAL's spatial sort shuffles with its default random generator: reseed it so the
-    // triangulation (and every index below) depends on the input only
-    CGAL::get_default_random() = CGAL::Random(0);
     tri->rt.insert(pts.begin(), pts.end());
   }
   RT& rt = tri->rt;
+  net.timings.triangulation = seconds_since(t_stage);
+  t_stage = Clock::now();
 
   // Hidden particles (not vertices of the regular triangulation)
   {
@@ -474,6 +476,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
 
+  net.timings.pore_geometry = seconds_since(t_stage);
+  t_stage = Clock::now();
+
   // Throats: facets between two pores, each listed once from its lower-index pore (CGAL's
   // facet iterator picks the side by memory address, which is not reproducible)
   std::vector<std::pair<RT::Cell_handle, int>> facets;
@@ -518,6 +523,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
 
+  net.timings.throat_geometry = seconds_since(t_stage);
   // CSR adjacency pore -> throats
   net.pore_throat_offset.assign(n_pores + 1, 0);
   for (const auto& tp : net.throat_pores) { ++net.pore_throat_offset[tp[0] + 1]; ++net.pore_throat_offset[tp[1] + 1]; }

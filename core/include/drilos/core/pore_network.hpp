@@ -94,6 +94,13 @@ struct PoreNetwork {
   // throat void area [m²] (YADE: A_f θk rk / Σ θ r). Zero for face vertices.
   std::vector<std::array<double, 3>> throat_meniscus_area;
 
+  // Wall time of the build stages [s] (profiling; not part of the physics)
+  struct BuildTimings {
+    double triangulation = 0.0;    // CGAL insertion of the weighted points
+    double pore_geometry = 0.0;    // classification, volumes, body radii, force factors
+    double throat_geometry = 0.0;  // areas, normals, inscribed and MS-P entry radii
+  } timings;
+
   // Particles not in the triangulation (hidden by the regular triangulation's weights).
   std::vector<std::int32_t> hidden_particles;
 
