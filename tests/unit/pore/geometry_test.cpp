@@ -196,3 +196,18 @@ TEST(SolidAngle, OctantAndRegularTetrahedronVertex) {
   const Vec3 o(1, 1, 1);
   EXPECT_NEAR(pg::solid_angle(Vec3(1, -1, -1) - o, Vec3(-1, 1, -1) - o, Vec3(-1, -1, 1) - o), std::acos(23.0 / 27.0), 1e-14);
 }
+
+TEST(EntryPressure, WallAsALargeCircleMatchesTheLineLimit) {
+  // Two touching spheres of radius R resting on a wall: the circle in the cusp between them
+  // and the line has radius R / 4 (Descartes, 1/√ρ = 1/√R + 1/√R). The network represents
+  // the wall in a facet by a circle of radius 1e4 × the facet size, as here.
+  const double R = 5e-5;
+  const double Rw = 1e4 * 4.0 * R;
+  const std::array<Vec3, 3> c = {Vec3(-R, 0, 0), Vec3(R, 0, 0), Vec3(0, -R - Rw, 0)};
+  const std::array<double, 3> r = {R, R, Rw};
+  EXPECT_NEAR(pg::inscribed_circle_radius(c, r) / R, 0.25, 1e-4);
+  // The entry radius lies in (0, R / 4) and is finite
+  const double re = pg::msp_entry_radius(c, r);
+  EXPECT_GT(re, 0.0);
+  EXPECT_LT(re, 0.25 * R);
+}
