@@ -131,10 +131,13 @@ double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
     const int j = (k + 1) % 3, l = (k + 2) % 3;
     const double d = f.d[k];
     const double a = f.r[j] + r, b = f.r[l] + r;
-    const double aj = law_of_cosines_angle(d, a, b);  // at centre j
-    const double al = law_of_cosines_angle(d, b, a);  // at centre l
+    // Angles of the triangle (centre j, centre l, meniscus centre O) by the law of cosines
+    const double cj = std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0);
+    const double cl = std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0);
+    const double aj = d > 0.0 ? std::acos(cj) : 0.0;  // at centre j
+    const double al = d > 0.0 ? std::acos(cl) : 0.0;  // at centre l
     const double ao = std::max(0.0, kPi - aj - al);   // at the meniscus centre O
-    const double tri = 0.5 * d * a * std::sin(aj);
+    const double tri = d > 0.0 ? 0.5 * d * a * std::sqrt(1.0 - cj * cj) : 0.0;
     corner_area += tri - 0.5 * (f.r[j] * f.r[j] * aj + f.r[l] * f.r[l] * al + r * r * ao);
     l_nw += r * ao;
     corner_angle[j] += aj;

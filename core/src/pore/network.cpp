@@ -457,24 +457,6 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   // Overlaps are not corrected (as in YADE); never let a volume go negative
   for (auto& v : net.pore_volume) v = std::max(0.0, v);
 
-  // Force factors: Σ over the pore's facets through each sphere of (sector area) × (outward normal)
-  if (settings.compute_force_factors) {
-    net.pore_force_factor.assign(n_pores, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
-#pragma omp parallel for schedule(static) if (par)
-    for (std::int32_t p = 0; p < n_pores; ++p) {
-      const auto& ids = net.pore_vertex[p];
-      for (int j = 0; j < 4; ++j) {
-        const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
-        const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
-        const FacetGeom fg = facet_geometry(fids, ctx, false);
-        if (fg.closed) continue;
-        Vec3 nout = fg.normal;
-        if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
-        for (int k = 0; k < 3; ++k)
-          if (!is_face_vertex(fids[k])) net.pore_force_factor[p][slot[k]] += fg.sector[k] * nout;
-      }
-    }
-  }
 
   net.timings.pore_geometry = seconds_since(t_stage);
   t_stage = Clock::now();
@@ -487,6 +469,15 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     for (int i = 0; i < 4; ++i)
       if (c->neighbor(i)->info() > p) facets.emplace_back(c, i);
   }
+  // Facet j of pore p (opposite its vertex j) -> throat, -1 towards a non-pore
+  std::vector<std::array<std::int32_t, 4>> pore_facet_throat(n_pores, {-1, -1, -1, -1});
+  for (std::int32_t t = 0; t < static_cast<std::int32_t>(facets.size()); ++t) {
+    const auto [c, i] = facets[t];
+    const auto nb = c->neighbor(i);
+    pore_facet_throat[c->info()][i] = t;
+    pore_facet_throat[nb->info()][nb->index(c)] = t;
+  }
+  std::vector<std::array<double, 3>> throat_sector(facets.size(), {0.0, 0.0, 0.0});
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
   net.throat_vertex.resize(n_throats);
@@ -510,6 +501,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     if (fg.closed) continue;
     net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
     net.throat_area[t] = fg.area;
+    throat_sector[t] = fg.sector;
     const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
                                                    settings.msp_rel_tolerance, settings.msp_max_iterations);
     net.throat_radius[t] = radii_t.inscribed;
@@ -523,6 +515,40 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
 
+  // Force factors: Σ over the pore's facets through each sphere of (sector area) × (outward
+  // normal); throat facets reuse the throat's geometry, so both sides cancel exactly
+  if (settings.compute_force_factors) {
+    net.pore_force_factor.assign(n_pores, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
+#pragma omp parallel for schedule(static) if (par)
+    for (std::int32_t p = 0; p < n_pores; ++p) {
+      const auto& ids = net.pore_vertex[p];
+      auto slot_of = [&](std::int32_t id) {
+        for (int s = 0; s < 4; ++s)
+          if (ids[s] == id) return s;
+        return -1;
+      };
+      for (int j = 0; j < 4; ++j) {
+        const std::int32_t t = pore_facet_throat[p][j];
+        if (t >= 0) {
+          const Vec3 nout = net.throat_pores[t][0] == p ? net.throat_normal[t] : Vec3(-net.throat_normal[t]);
+          for (int k = 0; k < 3; ++k) {
+            const std::int32_t id = net.throat_vertex[t][k];
+            if (!is_face_vertex(id)) net.pore_force_factor[p][slot_of(id)] += throat_sector[t][k] * nout;
+          }
+          continue;
+        }
+        // A facet towards a non-pore cell (outside the box closure)
+        const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
+        const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
+        const FacetGeom fg = facet_geometry(fids, ctx, false);
+        if (fg.closed) continue;
+        Vec3 nout = fg.normal;
+        if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
+        for (int k = 0; k < 3; ++k)
+          if (!is_face_vertex(fids[k])) net.pore_force_factor[p][slot[k]] += fg.sector[k] * nout;
+      }
+    }
+  }
   net.timings.throat_geometry = seconds_since(t_stage);
   // CSR adjacency pore -> throats
   net.pore_throat_offset.assign(n_pores + 1, 0);
