@@ -46,6 +46,7 @@ namespace detail {
 // The kept triangulation: cell info = pore index (-1: not a pore).
 struct Triangulation {
   RT rt;
+  std::vector<RT::Vertex_handle> particle_vertex;  // per particle, null if hidden
 };
 }  // namespace detail
 
@@ -387,8 +388,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   // Hidden particles (not vertices of the regular triangulation)
   {
     std::vector<std::uint8_t> present(static_cast<std::size_t>(n), 0);
+    tri->particle_vertex.assign(static_cast<std::size_t>(n), RT::Vertex_handle());
     for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
-      if (v->info() >= 0) present[v->info()] = 1;
+      if (v->info() >= 0) { present[v->info()] = 1; tri->particle_vertex[v->info()] = v; }
     for (std::int32_t i = 0; i < n; ++i)
       if (!present[i]) net.hidden_particles.push_back(i);
   }
@@ -577,17 +579,25 @@ std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
 }
 
 namespace detail {
-// Batch point location with a walking hint (used by transfer_phases).
-std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points) {
+// Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
+// triangulation when given (a vertex of the new pore: a few steps away), else from the
+// previous hit.
+std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
+                                       const std::vector<std::int32_t>& hint_particle) {
   std::vector<std::int32_t> out(points.size(), -1);
   if (!network.triangulation) return out;
   const RT& rt = network.triangulation->rt;
+  const auto& pv = network.triangulation->particle_vertex;
   RT::Cell_handle hint;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3& p = points[i];
     bool in_box = true;
     for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
     if (!in_box) continue;
+    if (i < hint_particle.size()) {
+      const std::int32_t h = hint_particle[i];
+      if (h >= 0 && static_cast<std::size_t>(h) < pv.size() && pv[h] != RT::Vertex_handle()) hint = pv[h]->cell();
+    }
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
     hint = c;
     out[i] = rt.is_infinite(c) ? -1 : c->info();
