@@ -17,3 +17,5 @@ drilos_add_bench(NAME bench_observables SOURCES bench_observables.cpp LIBS drilo
 
 drilos_add_bench(NAME bench_calibrate SOURCES bench_calibrate.cpp LIBS drilos::calib)
 drilos_add_bench(NAME bench_forest SOURCES bench_forest.cpp LIBS drilos::ml)
+
+drilos_add_bench(NAME bench_pore SOURCES bench_pore.cpp LIBS drilos::core)

@@ -6,6 +6,7 @@
 // radius, centre, force factors) → wall-cap corrections → throats (area, normal, inscribed
 // and MS-P entry radii) → CSR adjacency.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -15,7 +16,6 @@
 // CGAL's TDS trips GCC's flow-based null-dereference check when inlined (false positive).
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Random.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
@@ -46,6 +46,7 @@ namespace detail {
 // The kept triangulation: cell info = pore index (-1: not a pore).
 struct Triangulation {
   RT rt;
+  std::vector<RT::Vertex_handle> particle_vertex;  // per particle, null if hidden
 };
 }  // namespace detail
 
@@ -358,6 +359,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
 
   // Triangulate: spheres (weight r²) and the six fictitious spheres closing the box
+  using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto t_stage = Clock::now();
   auto tri = std::make_shared<detail::Triangulation>();
   {
     std::vector<std::pair<WPoint, std::int32_t>> pts;
@@ -375,18 +379,18 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
       c += rf * ctx.wall[f].outward();
       pts.emplace_back(WPoint(BPoint(c.x(), c.y(), c.z()), rf * rf), face_vertex_id(f));
     }
-    // CGAL's spatial sort shuffles with its default random generator: reseed it so the
-    // triangulation (and every index below) depends on the input only
-    CGAL::get_default_random() = CGAL::Random(0);
     tri->rt.insert(pts.begin(), pts.end());
   }
   RT& rt = tri->rt;
+  net.timings.triangulation = seconds_since(t_stage);
+  t_stage = Clock::now();
 
   // Hidden particles (not vertices of the regular triangulation)
   {
     std::vector<std::uint8_t> present(static_cast<std::size_t>(n), 0);
+    tri->particle_vertex.assign(static_cast<std::size_t>(n), RT::Vertex_handle());
     for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
-      if (v->info() >= 0) present[v->info()] = 1;
+      if (v->info() >= 0) { present[v->info()] = 1; tri->particle_vertex[v->info()] = v; }
     for (std::int32_t i = 0; i < n; ++i)
       if (!present[i]) net.hidden_particles.push_back(i);
   }
@@ -455,24 +459,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   // Overlaps are not corrected (as in YADE); never let a volume go negative
   for (auto& v : net.pore_volume) v = std::max(0.0, v);
 
-  // Force factors: Σ over the pore's facets through each sphere of (sector area) × (outward normal)
-  if (settings.compute_force_factors) {
-    net.pore_force_factor.assign(n_pores, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
-#pragma omp parallel for schedule(static) if (par)
-    for (std::int32_t p = 0; p < n_pores; ++p) {
-      const auto& ids = net.pore_vertex[p];
-      for (int j = 0; j < 4; ++j) {
-        const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
-        const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
-        const FacetGeom fg = facet_geometry(fids, ctx, false);
-        if (fg.closed) continue;
-        Vec3 nout = fg.normal;
-        if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
-        for (int k = 0; k < 3; ++k)
-          if (!is_face_vertex(fids[k])) net.pore_force_factor[p][slot[k]] += fg.sector[k] * nout;
-      }
-    }
-  }
+
+  net.timings.pore_geometry = seconds_since(t_stage);
+  t_stage = Clock::now();
 
   // Throats: facets between two pores, each listed once from its lower-index pore (CGAL's
   // facet iterator picks the side by memory address, which is not reproducible)
@@ -482,6 +471,15 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     for (int i = 0; i < 4; ++i)
       if (c->neighbor(i)->info() > p) facets.emplace_back(c, i);
   }
+  // Facet j of pore p (opposite its vertex j) -> throat, -1 towards a non-pore
+  std::vector<std::array<std::int32_t, 4>> pore_facet_throat(n_pores, {-1, -1, -1, -1});
+  for (std::int32_t t = 0; t < static_cast<std::int32_t>(facets.size()); ++t) {
+    const auto [c, i] = facets[t];
+    const auto nb = c->neighbor(i);
+    pore_facet_throat[c->info()][i] = t;
+    pore_facet_throat[nb->info()][nb->index(c)] = t;
+  }
+  std::vector<std::array<double, 3>> throat_sector(facets.size(), {0.0, 0.0, 0.0});
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
   net.throat_vertex.resize(n_throats);
@@ -505,6 +503,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     if (fg.closed) continue;
     net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
     net.throat_area[t] = fg.area;
+    throat_sector[t] = fg.sector;
     const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
                                                    settings.msp_rel_tolerance, settings.msp_max_iterations);
     net.throat_radius[t] = radii_t.inscribed;
@@ -518,6 +517,41 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
 
+  // Force factors: Σ over the pore's facets through each sphere of (sector area) × (outward
+  // normal); throat facets reuse the throat's geometry, so both sides cancel exactly
+  if (settings.compute_force_factors) {
+    net.pore_force_factor.assign(n_pores, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
+#pragma omp parallel for schedule(static) if (par)
+    for (std::int32_t p = 0; p < n_pores; ++p) {
+      const auto& ids = net.pore_vertex[p];
+      auto slot_of = [&](std::int32_t id) {
+        for (int s = 0; s < 4; ++s)
+          if (ids[s] == id) return s;
+        return -1;
+      };
+      for (int j = 0; j < 4; ++j) {
+        const std::int32_t t = pore_facet_throat[p][j];
+        if (t >= 0) {
+          const Vec3 nout = net.throat_pores[t][0] == p ? net.throat_normal[t] : Vec3(-net.throat_normal[t]);
+          for (int k = 0; k < 3; ++k) {
+            const std::int32_t id = net.throat_vertex[t][k];
+            if (!is_face_vertex(id)) net.pore_force_factor[p][slot_of(id)] += throat_sector[t][k] * nout;
+          }
+          continue;
+        }
+        // A facet towards a non-pore cell (outside the box closure)
+        const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
+        const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
+        const FacetGeom fg = facet_geometry(fids, ctx, false);
+        if (fg.closed) continue;
+        Vec3 nout = fg.normal;
+        if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
+        for (int k = 0; k < 3; ++k)
+          if (!is_face_vertex(fids[k])) net.pore_force_factor[p][slot[k]] += fg.sector[k] * nout;
+      }
+    }
+  }
+  net.timings.throat_geometry = seconds_since(t_stage);
   // CSR adjacency pore -> throats
   net.pore_throat_offset.assign(n_pores + 1, 0);
   for (const auto& tp : net.throat_pores) { ++net.pore_throat_offset[tp[0] + 1]; ++net.pore_throat_offset[tp[1] + 1]; }
@@ -545,17 +579,25 @@ std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
 }
 
 namespace detail {
-// Batch point location with a walking hint (used by transfer_phases).
-std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points) {
+// Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
+// triangulation when given (a vertex of the new pore: a few steps away), else from the
+// previous hit.
+std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
+                                       const std::vector<std::int32_t>& hint_particle) {
   std::vector<std::int32_t> out(points.size(), -1);
   if (!network.triangulation) return out;
   const RT& rt = network.triangulation->rt;
+  const auto& pv = network.triangulation->particle_vertex;
   RT::Cell_handle hint;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3& p = points[i];
     bool in_box = true;
     for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
     if (!in_box) continue;
+    if (i < hint_particle.size()) {
+      const std::int32_t h = hint_particle[i];
+      if (h >= 0 && static_cast<std::size_t>(h) < pv.size() && pv[h] != RT::Vertex_handle()) hint = pv[h]->cell();
+    }
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
     hint = c;
     out[i] = rt.is_infinite(c) ? -1 : c->info();
