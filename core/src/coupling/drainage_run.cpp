@@ -14,6 +14,7 @@
 #include "drilos/base/h5.hpp"
 #include "drilos/base/hash.hpp"
 #include "drilos/core/version.hpp"
+#include "canonical_network.hpp"
 #include "observe.hpp"
 #include "run_file.hpp"
 
@@ -76,6 +77,14 @@ Vec3 network_top(const std::vector<Vec3>& pos, const std::vector<double>& rad, c
   for (std::size_t i = 0; i < pos.size(); ++i)
     if (pos[i].z() >= hi.z()) top.z() = std::max(top.z(), pos[i].z() + rad[i]);
   return top;
+}
+
+// Pore network of the current positions, throats in canonical order (canonical_network.hpp).
+PoreNetwork build_network(const std::vector<Vec3>& pos, const std::vector<double>& rad, const Vec3& lo,
+                          const Vec3& hi) {
+  PoreNetwork net = build_pore_network(pos, rad, lo, network_top(pos, rad, hi));
+  canonicalize_throats(net);
+  return net;
 }
 
 observe::Pores pores_view(const PoreNetwork& net, const std::vector<std::uint8_t>& phase) {
@@ -217,8 +226,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 
   // Pore network of the current positions (the saved phases belong to it)
   auto t_net = Clock::now();
-  PoreNetwork net = build_pore_network(positions(), packing.radius, lo,
-                                       network_top(positions(), packing.radius, hi));
+  PoreNetwork net = build_network(positions(), packing.radius, lo, hi);
   double t_network_first = seconds_since(t_net);
   if (resumed) {
     if (ds.phase.size() != static_cast<std::size_t>(net.n_pores()))
@@ -306,8 +314,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
       //    holding their centre; reservoirs and trapping re-evaluated
       if (s.retriangulate) {
         t0 = Clock::now();
-        PoreNetwork next = build_pore_network(state.position, packing.radius, lo,
-                                              network_top(state.position, packing.radius, hi));
+        PoreNetwork next = build_network(state.position, packing.radius, lo, hi);
         r.t_triangulation += seconds_since(t0);
         t0 = Clock::now();
         ds = transfer_state(net, ds, next, s.drainage);
