@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products on Vec3
 
 #include "drilos/base/h5.hpp"
 #include "drilos/core/packing_data.hpp"
@@ -61,7 +62,7 @@ struct DemSettings {
   Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
   double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
                                   // runs; report it) [-]
-  int n_threads = 0;              // OpenMP threads, 0 = omp_get_max_threads()
+  int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per ~2000 particles
   double wall_young_Pa = 0.0;     // wall stiffness E_w [Pa] in kn = 2 E R E_w R/(E R + E_w R);
                                   // 0 = that of the particle (kn = E R)
   double wall_servo_gain = 0.25;  // stress-controlled walls: displacement per step =
@@ -281,6 +282,8 @@ double critical_time_step(const Model& model, const State& state);
 double unbalanced_force_ratio(const Model& model, const State& state);
 
 struct Energies {
+  // At the last force evaluation t; kinetic terms as ½ m v(t − dt/2)·v(t + dt/2), the
+  // leapfrog energy (exactly conserved for linear forces, undamped)
   double kinetic_translational = 0.0;  // Σ ½ m v² [J]
   double kinetic_rotational = 0.0;     // Σ ½ I ω² [J]
   double elastic_normal = 0.0;         // Σ ½ kn D² over touching contacts and walls [J]
