@@ -14,7 +14,6 @@
 #include "drilos/base/h5.hpp"
 #include "drilos/base/hash.hpp"
 #include "drilos/core/version.hpp"
-#include "canonical_network.hpp"
 #include "observe.hpp"
 #include "run_file.hpp"
 
@@ -79,11 +78,10 @@ Vec3 network_top(const std::vector<Vec3>& pos, const std::vector<double>& rad, c
   return top;
 }
 
-// Pore network of the current positions, throats in canonical order (canonical_network.hpp).
+// Pore network of the current positions.
 PoreNetwork build_network(const std::vector<Vec3>& pos, const std::vector<double>& rad, const Vec3& lo,
                           const Vec3& hi) {
   PoreNetwork net = build_pore_network(pos, rad, lo, network_top(pos, rad, hi));
-  canonicalize_throats(net);
   return net;
 }
 
@@ -132,7 +130,8 @@ void write_checkpoint(const std::filesystem::path& path, const SimulationSetting
                       const RunOptions& o, const std::string& settings_text, const State* dem,
                       const std::vector<Vec3>& positions, const DrainageState& ds,
                       const std::vector<StepRecord>& steps, double h0,
-                      const std::array<std::int64_t, 4>& classes) {
+                      const std::array<std::int64_t, 4>& classes, std::int64_t settle_steps,
+                      bool settle_converged) {
   AtomicFile out(path);
   {
     auto f = h5::File::create(out.temp_path());
@@ -152,6 +151,7 @@ void write_checkpoint(const std::filesystem::path& path, const SimulationSetting
     f.write<double>("drainage/pc", std::vector<double>{ds.pc}, "Pa");
     runfile::write_steps(f, "steps", steps);
     f.write<double>("run/initial_height", std::vector<double>{h0}, "m");
+    f.write<std::int64_t>("run/settle", std::vector<std::int64_t>{settle_steps, settle_converged ? 1 : 0}, "1");
     f.write<std::int64_t>("run/throat_class_count",
                           std::vector<std::int64_t>(classes.begin(), classes.end()), "1");
   }
@@ -193,11 +193,11 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
   double h0 = 0.0;
   std::array<std::int64_t, 4> classes{};
   observe::Observer observer;
-  const observe::Particles particles_initial{packing.position, packing.radius, packing.aggregate,
-                                             packing.material};
 
   // Resume: DEM state, drainage state and finished steps from the checkpoint
   bool resumed = false;
+  std::int64_t resumed_settle_steps = 0;
+  bool resumed_settle_converged = true;
   if (options.resume && files && std::filesystem::exists(checkpoint_path)) {
     const auto f = h5::File::open(checkpoint_path);
     const std::string where = checkpoint_path.string();
@@ -222,6 +222,21 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     const auto cc = f.read<std::int64_t>("run/throat_class_count");
     for (std::size_t k = 0; k < 4; ++k) classes[k] = cc.at(k);
     resumed = true;
+    const auto st = f.read<std::int64_t>("run/settle");
+    resumed_settle_steps = st.at(0);
+    resumed_settle_converged = st.at(1) != 0;
+  }
+
+  // Settling (new runs): equilibrium under gravity alone, pc = 0, before the first step; the
+  // strain reference h0 is the settled height
+  std::int64_t settle_steps = resumed_settle_steps;
+  bool settle_converged = resumed_settle_converged;
+  if (!resumed && !s.rigid && s.settle) {
+    state.external_force.assign(packing.size(), Vec3::Zero());
+    SpeedAccumulator ignored;
+    const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, ignored);
+    settle_steps = eq.steps;
+    settle_converged = eq.converged;
   }
 
   // Pore network of the current positions (the saved phases belong to it)
@@ -234,7 +249,8 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
            std::to_string(net.n_pores()) + " pores of the rebuilt network");
   } else {
     ds = saturated_state(net, s.drainage);
-    h0 = observer.height(particles_initial, lo, hi, s.laser_points);
+    const observe::Particles settled{positions(), packing.radius, packing.aggregate, packing.material};
+    h0 = observer.height(settled, lo, hi, s.laser_points);
     classes = observe::throat_classes(net.throat_radius);
   }
   std::size_t cracks_seen = s.rigid ? 0 : state.cracks.size();
@@ -261,6 +277,8 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
   meta.rigid = s.rigid;
   meta.observables = observe::have_observables();
   meta.n_pc_steps = n_steps;
+  meta.settle_steps = settle_steps;
+  meta.settle_converged = settle_converged;
 
   for (std::int64_t k = static_cast<std::int64_t>(records.size()); k < n_steps; ++k) {
     if (options.stop_after >= 0 && done_here >= options.stop_after) break;
@@ -385,7 +403,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
       runfile::write_run_h5(options.out_dir / "run.h5", records, meta);
       write_text_atomic(options.out_dir / "curve.csv", runfile::curve_csv(records));
       write_checkpoint(checkpoint_path, s, options, settings_text, s.rigid ? nullptr : &state,
-                       positions(), ds, records, h0, classes);
+                       positions(), ds, records, h0, classes, settle_steps, settle_converged);
     }
     if (!options.quiet)
       std::fprintf(stderr, "step %lld/%lld  pc %.0f Pa  Sw %.4f  strain %.3e  DEM steps %lld%s\n",

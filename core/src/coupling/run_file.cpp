@@ -158,6 +158,8 @@ void write_run_h5(const std::filesystem::path& path, const std::vector<StepRecor
     f.set_attr("/", "n_particles", meta.n_particles);
     f.set_attr("/", "n_bonds", meta.n_bonds);
     f.set_attr("/", "n_pc_steps", meta.n_pc_steps);
+    f.set_attr("/", "settle_steps", meta.settle_steps);
+    f.set_attr("/", "settle_converged", static_cast<std::int64_t>(meta.settle_converged ? 1 : 0));
     f.set_attr("/", "mode", meta.rigid ? "rigid" : "coupled");
     f.set_attr("/", "completed", static_cast<std::int64_t>(meta.completed ? 1 : 0));
     f.set_attr("/", "observables_module", static_cast<std::int64_t>(meta.observables ? 1 : 0));

@@ -20,6 +20,8 @@ struct RunMeta {
   std::array<std::int64_t, 4> throat_class_count{};
   bool rigid = false, completed = false, observables = false;
   std::int64_t n_pc_steps = 0;
+  std::int64_t settle_steps = 0;               // DEM steps of the initial settling
+  bool settle_converged = true;
 };
 
 // Per-step columns under `group` (one dataset per quantity, unit attribute each).

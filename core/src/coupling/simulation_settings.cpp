@@ -94,6 +94,7 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.equilibrium_max_steps = get_int(d, "equilibrium_max_steps", s.equilibrium_max_steps, 0);
   s.equilibrium_min_steps = get_int(d, "equilibrium_min_steps", s.equilibrium_min_steps, 0);
   s.rigid = d.get<bool>("rigid", s.rigid);
+  s.settle = d.get<bool>("settle", s.settle);
   s.retriangulate = d.get<bool>("retriangulate", s.retriangulate);
   s.bridges = d.get<bool>("bridges", s.bridges);
   const std::string law = d.get<std::string>(
@@ -124,6 +125,11 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.dem.rebond = e.get<bool>("rebond", s.dem.rebond);
   s.dem.n_threads = static_cast<int>(get_int(e, "threads", s.dem.n_threads, 0));
   s.dem.verlet_skin_ratio = get_positive(e, "verlet_skin_ratio", s.dem.verlet_skin_ratio);
+  if (e.has("gravity")) {
+    const auto g = e.require<std::vector<double>>("gravity");
+    if (g.size() != 3) e.fail("gravity", std::to_string(g.size()) + " components", "[gx, gy, gz] in m s⁻²");
+    s.dem.gravity_m_s2 = Vec3(g[0], g[1], g[2]);
+  }
 
   // [materials.matrix], [materials.coating]: micro parameters (drilos-calibrate writes these)
   const ConfigTable m = doc.table("materials");
@@ -184,6 +190,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "equilibrium_max_steps = " << s.equilibrium_max_steps << "\n";
   o << "equilibrium_min_steps = " << s.equilibrium_min_steps << "\n";
   o << "rigid = " << (s.rigid ? "true" : "false") << "\n";
+  o << "settle = " << (s.settle ? "true" : "false") << "\n";
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";
   o << "bridges = " << (s.bridges ? "true" : "false") << "\n";
   o << "bridge_law = \"" << (s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young") << "\"\n";
@@ -204,6 +211,8 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "rebond = " << (s.dem.rebond ? "true" : "false") << "\n";
   o << "threads = " << s.dem.n_threads << "\n";
   o << "verlet_skin_ratio = " << fmt(s.dem.verlet_skin_ratio) << "\n";
+  o << "gravity = [" << fmt(s.dem.gravity_m_s2.x()) << ", " << fmt(s.dem.gravity_m_s2.y()) << ", "
+    << fmt(s.dem.gravity_m_s2.z()) << "]\n";
   for (std::size_t k = 0; k < 2 && k < s.materials.size(); ++k) {
     const MaterialParams& p = s.materials[k];
     o << "\n[materials." << kMaterialNames[k] << "]\n";

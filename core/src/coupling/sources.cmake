@@ -2,7 +2,6 @@
 list(APPEND DRILOS_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/bridge.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bridge_forces.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/canonical_network.cpp
   ${CMAKE_CURRENT_LIST_DIR}/drainage_run.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observe.cpp
   ${CMAKE_CURRENT_LIST_DIR}/packing_input.cpp

@@ -39,14 +39,16 @@ Packing small_packing(std::uint64_t seed = 7) {
   return drilos::test::fcc_packing(sc);
 }
 
+// Soft, strongly bonded grains: the saturated sample compresses elastically under suction
+// well above the laser line's resolution on this small lattice.
 SimulationSettings coupled_settings() {
   SimulationSettings s;
-  s.drainage.pc_steps = DrainageSettings::default_pc_steps(1000.0, 10000.0, 750.0);
+  s.drainage.pc_steps = DrainageSettings::default_pc_steps(200.0, 5000.0, 600.0);
   s.equilibrium_check_interval = 200;
-  s.equilibrium_max_steps = 4000;
+  s.equilibrium_max_steps = 6000;
   s.section = false;  // pixel rasterisation is not what these tests check
-  s.materials[kMatrix].young_Pa = 6.7e6;
-  s.materials[kMatrix].bond_strength_Pa = 870.0;
+  s.materials[kMatrix].young_Pa = 1.0e6;
+  s.materials[kMatrix].bond_strength_Pa = 1.0e6;
   return s;
 }
 
@@ -237,24 +239,35 @@ RunResult* CoupledDrainage::result_ = nullptr;
 TrapWatch* CoupledDrainage::watch_ = nullptr;
 fs::path* CoupledDrainage::dir_ = nullptr;
 
-TEST_F(CoupledDrainage, SampleShrinksAsSuctionRises) {
+TEST_F(CoupledDrainage, SaturatedSampleShrinksAsSuctionRises) {
+  // While the sample is still saturated, the suction acts as an effective stress pc on the
+  // skeleton (the menisci on the top pull it down): elastic compression growing with pc.
   const auto& st = result_->steps;
   ASSERT_EQ(st.size(), settings_->drainage.pc_steps.size());
-  for (const auto& r : st) EXPECT_GE(r.strain, -1e-6) << "pc " << r.pc;
-  const std::size_t third = st.size() / 3;
-  double first = 0.0, last = 0.0;
-  for (std::size_t k = 0; k < third; ++k) {
-    first += st[k].strain / static_cast<double>(third);
-    last += st[st.size() - 1 - k].strain / static_cast<double>(third);
+  std::vector<StepRecord> wet;
+  for (const auto& r : st)
+    if (r.saturation > 0.95) wet.push_back(r);
+  ASSERT_GE(wet.size(), 3u);
+  for (std::size_t k = 0; k < wet.size(); ++k) {
+    EXPECT_GT(wet[k].strain, 0.0) << "pc " << wet[k].pc;
+    if (k > 0) {
+      EXPECT_GT(wet[k].strain, wet[k - 1].strain) << "pc " << wet[k].pc;
+    }
   }
-  EXPECT_GT(last, first);
-  EXPECT_GT(st.back().strain, 0.0);
-  EXPECT_LT(st.back().saturation, st.front().saturation);
+  // Roughly proportional to pc (linear elasticity): strain / pc within a factor 2
+  const double first = wet.front().strain / wet.front().pc, last = wet.back().strain / wet.back().pc;
+  EXPECT_GT(last, 0.5 * first);
+  EXPECT_LT(last, 2.0 * first);
+  // Air invades once pc passes the entry pressures
+  EXPECT_LT(st.back().saturation, 0.6);
 }
 
-// At equilibrium the fluid and bridge forces on the particles are carried by the walls:
-// Σ F_ext + Σ wall reactions ≈ 0 (contact forces between particles cancel pairwise).
+// At equilibrium the fluid and bridge forces and the weight of the particles are carried by
+// the walls: Σ F_ext + Σ m g + Σ wall reactions ≈ 0 (contact forces cancel pairwise).
 TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
+  double mass = 0.0;
+  for (const double r : packing_->radius) mass += settings_->materials[kMatrix].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const Vec3 weight = mass * settings_->dem.density_scaling * settings_->dem.gravity_m_s2;
   int checked = 0;
   for (const auto& r : result_->steps) {
     if (!r.converged) continue;
@@ -266,7 +279,7 @@ TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
       scale += r.wall_force[static_cast<std::size_t>(w)];
     }
     if (r.fluid_force.norm() < 1e-12) continue;
-    EXPECT_LT((r.fluid_force + reaction).norm(), 0.05 * std::max(scale, r.fluid_force.norm()))
+    EXPECT_LT((r.fluid_force + weight + reaction).norm(), 0.05 * std::max(scale, r.fluid_force.norm()))
         << "pc " << r.pc << " fluid " << r.fluid_force.transpose() << " walls " << reaction.transpose();
     ++checked;
   }

@@ -36,6 +36,15 @@ namespace drilos::core {
 // Settings
 // ---------------------------------------------------------------------------------------
 
+// DEM numerics of a drainage run: the engine defaults plus gravity (−9.81 m s⁻² along z, the
+// air face on top), which brings particles knocked loose (rattlers) back onto the sample
+// instead of letting them drift off undamped (Cundall damping vanishes with the force).
+inline DemSettings coupled_dem_settings() {
+  DemSettings d;
+  d.gravity_m_s2 = Vec3(0.0, 0.0, -9.81);
+  return d;
+}
+
 struct SimulationSettings {
   // Invasion: γ [N/m], pc steps [Pa] (default 50 … 10 000 in 50 Pa steps), reservoir faces
   DrainageSettings drainage;
@@ -45,13 +54,14 @@ struct SimulationSettings {
   std::int64_t equilibrium_max_steps = 100'000;   // step cap per pressure step
   std::int64_t equilibrium_min_steps = 0;         // steps always taken first
   bool rigid = false;          // particles fixed: invasion only
+  bool settle = true;          // equilibrate under gravity at pc = 0 before the first step (h0 after it)
   bool retriangulate = true;   // rebuild the pore network after each equilibration
   // Pendular bridges at contacts whose surrounding pores have all drained (PHYSICS §5)
   bool bridges = true;
   BridgeLaw bridge_law = BridgeLaw::laplace_young;
   // Micro parameters, index = material id (kMatrix, kCoating); DEM numerics
   std::vector<MaterialParams> materials = {MaterialParams{}, MaterialParams{}};
-  DemSettings dem;
+  DemSettings dem = coupled_dem_settings();
   // Observables (PHYSICS §6); the costly ones can be switched off
   int laser_points = 640;       // points of the virtual laser line [-]
   bool permeability = true;     // vertical permeability of the water-filled network
