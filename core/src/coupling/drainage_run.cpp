@@ -85,6 +85,24 @@ PoreNetwork build_network(const std::vector<Vec3>& pos, const std::vector<double
   return net;
 }
 
+// Adapter over transfer_state(), which gives water to a new pore outside the old network: the
+// only such space is above the old box top (the box grows when a sphere rises above it), which
+// is open to the air reservoir. Without this a sphere thrown up from the surface sits in a
+// "water" pore and is pulled further up by suction, without bound.
+void air_above_old_top(const PoreNetwork& old_net, const PoreNetwork& net, DrainageState& ds,
+                       const DrainageSettings& settings) {
+  bool changed = false;
+  for (std::int32_t q = 0; q < net.n_pores(); ++q) {
+    const auto k = static_cast<std::size_t>(q);
+    if (ds.phase[k] != kWater || net.pore_centre[k].z() <= old_net.box_hi.z()) continue;
+    ds.phase[k] = kAir;
+    ds.trapped[k] = 0;
+    ds.trap_pc[k] = 0.0;
+    changed = true;
+  }
+  if (changed) update_trapping(graph_of(net), ds, settings);
+}
+
 observe::Pores pores_view(const PoreNetwork& net, const std::vector<std::uint8_t>& phase) {
   observe::Pores p;
   p.centre = net.pore_centre;
@@ -336,6 +354,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
         r.t_triangulation += seconds_since(t0);
         t0 = Clock::now();
         ds = transfer_state(net, ds, next, s.drainage);
+        air_above_old_top(net, next, ds, s.drainage);
         net = std::move(next);
         r.t_invasion += seconds_since(t0);
       }
