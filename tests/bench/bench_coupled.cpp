@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
     s.equilibrium_min_steps = dem_steps;
     s.equilibrium_max_steps = dem_steps;
     s.equilibrium_check_interval = dem_steps;
+    s.materials[kMatrix].bond_strength_Pa = 1e6;  // strong bonds: the bench measures cost, not crushing
     const auto t0 = Clock::now();
     const RunResult r = run_drainage(packing, s);
     const double total = since(t0);

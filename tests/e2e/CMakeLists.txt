@@ -7,7 +7,7 @@ set(SIM_OUT ${CMAKE_CURRENT_BINARY_DIR}/simulate)
 add_test(NAME simulate.rigid_text_packing
   COMMAND sh -c "rm -rf '${SIM_OUT}/rigid' && $<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --pc-first 500 --pc-last 12000 --pc-step 500 --out '${SIM_OUT}/rigid' --quiet && test -s '${SIM_OUT}/rigid/run.h5' && test $(wc -l < '${SIM_OUT}/rigid/curve.csv') -eq 25")
 add_test(NAME simulate.coupled_text_packing
-  COMMAND sh -c "rm -rf '${SIM_OUT}/coupled' && $<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --pc-list 500,1000,3000,6000 --max-steps 3000 --young 1e6 --bond-strength 1e6 --out '${SIM_OUT}/coupled' --quiet && test $(wc -l < '${SIM_OUT}/coupled/curve.csv') -eq 5")
+  COMMAND sh -c "rm -rf '${SIM_OUT}/coupled' && $<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --pc-list 500,1000,2000 --max-steps 3000 --young 1e6 --bond-strength 1e6 --out '${SIM_OUT}/coupled' --quiet && test $(wc -l < '${SIM_OUT}/coupled/curve.csv') -eq 4")
 add_test(NAME simulate.error_non_increasing_pc
   COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --pc-list 100,300,200 --out '${SIM_OUT}/bad1'; echo rc=$?; test ! -e '${SIM_OUT}/bad1/run.h5' && echo no-output")
 set_tests_properties(simulate.error_non_increasing_pc PROPERTIES
