@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   sc.vacancy_fraction = 0.13;
   sc.blocks_per_axis = 3;
   sc.seed = 11;
+  sc.radius_classes = 3;  // a few primary sizes, as in drilos-pack packings
   const Packing packing = drilos::test::fcc_packing(sc);
   std::printf("packing: %zu spheres, %zu bonds, box %.3g x %.3g x %.3g mm\n", packing.size(),
               packing.bonds.size(), 1e3 * packing.box_hi.x(), 1e3 * packing.box_hi.y(),

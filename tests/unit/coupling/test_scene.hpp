@@ -17,6 +17,8 @@ struct SceneSettings {
   int cells_x = 4, cells_y = 4, cells_z = 4;  // FCC unit cells per axis (4 sites each)
   double radius = 1.0e-4;          // [m] nominal radius (nearest-neighbour distance 2 r)
   double radius_spread = 0.1;      // radii uniform in r (1 − spread − 0.02 … 1 − 0.02)
+  int radius_classes = 0;          // > 0: radii take this many discrete values in that range
+                                   // (real packings have a few primary sizes)
   double jitter = 0.01;            // centre jitter, fraction of r per coordinate
   double vacancy_fraction = 0.1;   // sites left empty
   int blocks_per_axis = 2;         // aggregates: blocks_per_axis³ blocks
@@ -39,7 +41,10 @@ inline core::Packing fcc_packing(const SceneSettings& s) {
       for (int i = 0; i < n[0]; ++i)
         for (const auto& o : offsets) {
           const double u = rng.uniform();  // drawn for every site: vacancies keep the stream
-          const double rad = r * (1.0 - 0.02 - s.radius_spread * rng.uniform());
+          double u_r = rng.uniform();
+          if (s.radius_classes > 0)
+            u_r = std::floor(u_r * s.radius_classes) / std::max(1, s.radius_classes - 1);
+          const double rad = r * (1.0 - 0.02 - s.radius_spread * std::min(u_r, 1.0));
           core::Vec3 c(r + a * (i + o[0]), r + a * (j + o[1]), r + a * (k + o[2]));
           for (int d = 0; d < 3; ++d) c[d] += s.jitter * r * (2.0 * rng.uniform() - 1.0);
           if (u < s.vacancy_fraction) continue;
