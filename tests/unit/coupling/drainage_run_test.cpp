@@ -295,10 +295,11 @@ TEST_F(CoupledDrainage, IsDeterministic) {
 }
 
 TEST_F(CoupledDrainage, ThreadCountDoesNotChangeTheResult) {
-  SimulationSettings one = *settings_;
-  one.dem.n_threads = 1;
-  const RunResult r1 = run_drainage(*packing_, one);
-  EXPECT_EQ(r1.final_hash, result_->final_hash);
+  for (const int threads : {1, 2}) {
+    SimulationSettings t = *settings_;
+    t.dem.n_threads = threads;
+    EXPECT_EQ(run_drainage(*packing_, t).final_hash, result_->final_hash) << threads << " threads";
+  }
 }
 
 // Interrupted after 3 steps, resumed from the checkpoint: the same run as without the
