@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   sc.vacancy_fraction = 0.13;
   sc.blocks_per_axis = 3;
   sc.seed = 11;
+  sc.radius_classes = 3;  // a few primary sizes, as in drilos-pack packings
   const Packing packing = drilos::test::fcc_packing(sc);
   std::printf("packing: %zu spheres, %zu bonds, box %.3g x %.3g x %.3g mm\n", packing.size(),
               packing.bonds.size(), 1e3 * packing.box_hi.x(), 1e3 * packing.box_hi.y(),
@@ -108,6 +109,7 @@ int main(int argc, char** argv) {
     s.equilibrium_min_steps = dem_steps;
     s.equilibrium_max_steps = dem_steps;
     s.equilibrium_check_interval = dem_steps;
+    s.materials[kMatrix].bond_strength_Pa = 1e6;  // strong bonds: the bench measures cost, not crushing
     const auto t0 = Clock::now();
     const RunResult r = run_drainage(packing, s);
     const double total = since(t0);
