@@ -224,13 +224,16 @@ Eigen::MatrixXd Forest::predict(const Eigen::MatrixXd& X) const {
          std::to_string(n_inputs_) + " (as trained)");
   const int m = static_cast<int>(X.rows());
   Eigen::MatrixXd Yp(m, n_outputs_);
+  // The table when it already exists (same bits either way), never built here
+  const bool use_table = table_->ready.load(std::memory_order_acquire);
 #pragma omp parallel num_threads(threads_for(settings_.n_threads)) if (m > 64)
   {
     std::vector<double> x(static_cast<std::size_t>(n_inputs_)), y(static_cast<std::size_t>(n_outputs_));
 #pragma omp for schedule(static)
     for (int i = 0; i < m; ++i) {
       for (int f = 0; f < n_inputs_; ++f) x[f] = X(i, f);
-      predict(x.data(), y.data());
+      if (use_table) predict(x.data(), y.data());
+      else predict_trees(x.data(), y.data());
       for (int o = 0; o < n_outputs_; ++o) Yp(i, o) = y[o];
     }
   }
@@ -243,6 +246,7 @@ Eigen::MatrixXd Forest::predict_sd(const Eigen::MatrixXd& X) const {
          std::to_string(n_inputs_) + " (as trained)");
   const int m = static_cast<int>(X.rows());
   Eigen::MatrixXd S(m, n_outputs_);
+  const bool use_table = table_->ready.load(std::memory_order_acquire);
 #pragma omp parallel num_threads(threads_for(settings_.n_threads)) if (m > 64)
   {
     std::vector<double> x(static_cast<std::size_t>(n_inputs_)), mean(static_cast<std::size_t>(n_outputs_)),
@@ -250,7 +254,8 @@ Eigen::MatrixXd Forest::predict_sd(const Eigen::MatrixXd& X) const {
 #pragma omp for schedule(static)
     for (int i = 0; i < m; ++i) {
       for (int f = 0; f < n_inputs_; ++f) x[f] = X(i, f);
-      predict_spread(x.data(), mean.data(), sd.data());
+      if (use_table) predict_spread(x.data(), mean.data(), sd.data());
+      else predict_spread_trees(x.data(), mean.data(), sd.data());
       for (int o = 0; o < n_outputs_; ++o) S(i, o) = sd[o];
     }
   }

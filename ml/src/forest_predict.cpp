@@ -18,7 +18,7 @@ constexpr int kFixedBits = 100;  // span of leaf values allowed in the exact sum
 using detail::Fixed;
 
 // Exact sum (in units of 2^unit) -> double: one rounding, then the exact power-of-2 scaling.
-inline double fixed_to_double(Fixed sum, int unit) { return std::ldexp(static_cast<double>(sum), unit); }
+inline double fixed_to_double(Fixed sum, double unit) { return static_cast<double>(sum) * unit; }
 
 // Visits the leaf (global walk-node index) of every tree in [t0, t1) for x, in tree order.
 template <class Visit>
@@ -102,9 +102,11 @@ void Forest::prepare() {
   }
   exact_sums_ = true;
   unit_exp_.assign(static_cast<std::size_t>(q), 0);
+  unit_scale_.assign(static_cast<std::size_t>(q), 1.0);
   for (int o = 0; o < q; ++o) {
     if (e_high[o] == std::numeric_limits<int>::min()) continue;  // all zero
     unit_exp_[o] = e_low[o];
+    unit_scale_[o] = std::ldexp(1.0, e_low[o]);
     if (e_high[o] - e_low[o] > kFixedBits || e_low[o] < -1000) exact_sums_ = false;
   }
   // Exact integer multiple of 2^unit (ldexp by a power of 2 is exact here)
@@ -157,12 +159,21 @@ void Forest::prepare() {
         }
       }
     }
-  build_table();
+  table_ = std::make_shared<TableState>();
 }
 
 void Forest::set_table_max_bytes(std::size_t max_bytes) {
   settings_.table_max_bytes = max_bytes;
-  build_table();
+  table_ = std::make_shared<TableState>();
+}
+
+const std::vector<Forest::Table>& Forest::tables() const {
+  TableState& st = *table_;
+  std::call_once(st.once, [&] {
+    st.tables = build_table();
+    st.ready.store(true, std::memory_order_release);
+  });
+  return st.tables;
 }
 
 void Forest::predict_trees(const double* x, double* y) const {
@@ -176,7 +187,7 @@ void Forest::predict_trees(const double* x, double* y) const {
       if (exact_sums_) {
         Fixed sum = 0;
         for_each_leaf(walk, begin, t0, t1, x, [&](std::int64_t leaf) { sum += leaf_fixed_[leaf]; });
-        y[g] = fixed_to_double(sum, unit_exp_[g]) / (t1 - t0);
+        y[g] = fixed_to_double(sum, unit_scale_[g]) / (t1 - t0);
       } else {
         double sum = 0.0;
         for_each_leaf(walk, begin, t0, t1, x, [&](std::int64_t leaf) { sum += walk_leaf_value_[leaf]; });
@@ -195,7 +206,7 @@ void Forest::predict_trees(const double* x, double* y) const {
         const Fixed* v = leaf_fixed_.data() + walk_leaf_offset_[leaf];
         for (int o = 0; o < q; ++o) sum[o] += v[o];
       });
-      for (int o = 0; o < q; ++o) y[o] = fixed_to_double(sum[o], unit_exp_[o]) / n_trees;
+      for (int o = 0; o < q; ++o) y[o] = fixed_to_double(sum[o], unit_scale_[o]) / n_trees;
       return;
     }
     // More than 16 outputs: one output at a time (no allocation)
@@ -203,7 +214,7 @@ void Forest::predict_trees(const double* x, double* y) const {
       Fixed s = 0;
       for_each_leaf(walk, begin, 0, n_trees, x,
                     [&](std::int64_t leaf) { s += leaf_fixed_[walk_leaf_offset_[leaf] + o]; });
-      y[o] = fixed_to_double(s, unit_exp_[o]) / n_trees;
+      y[o] = fixed_to_double(s, unit_scale_[o]) / n_trees;
     }
     return;
   }
@@ -243,7 +254,7 @@ void Forest::predict_spread_trees(const double* x, double* mean, double* sd) con
 
 std::size_t Forest::table_bytes() const {
   std::size_t b = 0;
-  for (const auto& t : tables_) b += (t.mean.size() + t.sd.size() + t.cuts.size()) * sizeof(double);
+  for (const auto& t : tables()) b += (t.mean.size() + t.sd.size() + t.cuts.size()) * sizeof(double);
   return b;
 }
 
@@ -263,11 +274,11 @@ inline std::int64_t count_below(const double* sorted, std::int64_t n, double x) 
 
 }  // namespace
 
-void Forest::build_table() {
-  tables_.clear();
+std::vector<Forest::Table> Forest::build_table() const {
+  std::vector<Table> tables_;
   const int p = n_inputs_;
   if (settings_.table_max_bytes == 0 || nodes_.empty() || p > 16 || values_per_leaf_ > 16 || !exact_sums_)
-    return;
+    return tables_;
   const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
   const int k = values_per_leaf_;
 
@@ -289,11 +300,11 @@ void Forest::build_table() {
     double leaves = 0.0;
     for (std::int64_t j = tree_begin_[group_tree_begin_[g]]; j < tree_begin_[group_tree_begin_[g + 1]]; ++j)
       leaves += nodes_[j].feature < 0 ? 1.0 : 0.0;
-    if (std::ldexp(leaves, p) >= 0x1.0p26) return;
+    if (std::ldexp(leaves, p) >= 0x1.0p26) return tables_;
   }
   // Memory while building: final means (8 B), exact sums (16 B), spreads (8 B) per value
   const auto budget = static_cast<double>(settings_.table_max_bytes);
-  if (3.0 * mean_bytes > budget) return;
+  if (3.0 * mean_bytes > budget) return tables_;
   const bool with_sd = 4.0 * mean_bytes <= budget;
 
   tables_.resize(static_cast<std::size_t>(n_groups));
@@ -387,16 +398,19 @@ void Forest::build_table() {
     // Mean = (exact Σv rounded once) / n, as the descent; sd = sqrt(E[v²] − mean²)
     const double n_trees = t1 - t0;
     T.mean.resize(static_cast<std::size_t>(n_cells * k));
+#pragma omp parallel for schedule(static) num_threads(n_threads)
     for (std::int64_t c = 0; c < n_cells; ++c)
       for (int o = 0; o < k; ++o) {
         const std::int64_t i = c * k + o;
-        T.mean[i] = fixed_to_double(sum[i], unit_exp_[o0 + o]) / n_trees;
+        T.mean[i] = fixed_to_double(sum[i], unit_scale_[o0 + o]) / n_trees;
         if (with_sd) T.sd[i] = std::sqrt(std::max(0.0, T.sd[i] / n_trees - T.mean[i] * T.mean[i]));
       }
   }
+  return tables_;
 }
 
 void Forest::predict(const double* x, double* y) const {
+  const std::vector<Table>& tables_ = tables();
   if (tables_.empty()) {
     predict_trees(x, y);
     return;
@@ -414,7 +428,8 @@ void Forest::predict(const double* x, double* y) const {
 }
 
 void Forest::predict_spread(const double* x, double* mean, double* sd) const {
-  if (!has_spread_table()) {
+  const std::vector<Table>& tables_ = tables();
+  if (tables_.empty() || tables_.front().sd.empty()) {
     predict_spread_trees(x, mean, sd);
     return;
   }

@@ -18,7 +18,10 @@
 //   forest.save("forest.h5"); auto again = drilos::ml::Forest::load("forest.h5");
 #include <Eigen/Core>
 #include <cstdint>
+#include <atomic>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -43,8 +46,8 @@ struct ForestSettings {
   MultiOutput mode = MultiOutput::per_output;   // see above
   int n_threads = 0;                            // OpenMP threads for fit/batch predict; 0 = default
   bool oob_score = true;                        // compute out-of-bag R² (needs bootstrap)
-  // Exact prediction table (see Forest::has_table): built when its size stays below this;
-  // 0 = never. A prediction option, not stored in forest files.
+  // Prediction table (see Forest::has_table): built on the first single-point prediction
+  // when its build memory stays below this; 0 = never. Not stored in forest files.
   std::size_t table_max_bytes = std::size_t{128} << 20;
 };
 
@@ -83,7 +86,7 @@ class Forest {
   // The same two, always by descending the trees (blocks of trees in lockstep).
   void predict_trees(const double* x, double* y) const;
   void predict_spread_trees(const double* x, double* mean, double* sd) const;
-  // Batch: X (m x p) -> m x q (parallel over rows).
+  // Batch: X (m x p) -> m x q (parallel over rows; uses the table only if already built).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& X) const;
   // Batch spread across trees: m x q standard deviations.
   Eigen::MatrixXd predict_sd(const Eigen::MatrixXd& X) const;
@@ -109,10 +112,11 @@ class Forest {
   // per input and one read. Cells are filled from per-leaf box corners (a difference array
   // of exact sums) and prefix sums, so the table mean equals the descent bit for bit; the
   // table spread, from E[v²] − mean² in doubles, agrees with the descent's (Welford) to
-  // ~1e-9 relative. Built after fit and load when its build memory fits table_max_bytes
-  // (means first, spreads if there is room for both).
-  bool has_table() const { return !tables_.empty(); }
-  bool has_spread_table() const { return !tables_.empty() && !tables_.front().sd.empty(); }
+  // ~1e-9 relative. Built once, thread-safely, by the first single-point predict() or
+  // predict_spread() (or by has_table()) when its build memory fits table_max_bytes (means
+  // first, spreads if there is room for both); batch prediction uses it once it exists.
+  bool has_table() const { return !tables().empty(); }
+  bool has_spread_table() const { return has_table() && !tables().front().sd.empty(); }
   std::size_t table_bytes() const;
   // Rebuilds (or drops, with 0) the table for a new size limit.
   void set_table_max_bytes(std::size_t max_bytes);
@@ -154,7 +158,9 @@ class Forest {
 
   // Prediction structures derived from the nodes by prepare() (after fit and load).
   void prepare();
-  void build_table();
+  struct Table;
+  std::vector<Table> build_table() const;
+  const std::vector<Table>& tables() const;  // builds on first use
   // Descent layout: per tree breadth-first, leaves loop onto themselves (value +inf,
   // feature 0, child = own index) so a block of trees can descend in lockstep without
   // branches; walk_leaf_value_ (one output) or walk_leaf_offset_ (joint) per node.
@@ -170,9 +176,15 @@ class Forest {
     std::vector<double> mean;
     std::vector<double> sd;
   };
-  std::vector<Table> tables_;
+  struct TableState {
+    std::once_flag once;
+    std::atomic<bool> ready{false};
+    std::vector<Table> tables;
+  };
+  std::shared_ptr<TableState> table_ = std::make_shared<TableState>();  // shared by copies
   bool exact_sums_ = false;
   std::vector<int> unit_exp_;                 // per output: fixed-point unit 2^unit_exp_
+  std::vector<double> unit_scale_;            // 2^unit_exp_
   std::vector<detail::Fixed> leaf_fixed_;     // per walk node (one output) / per leaf value
 };
 
