@@ -282,6 +282,19 @@ std::vector<Forest::Table> Forest::build_table() const {
   const int n_groups = static_cast<int>(group_tree_begin_.size()) - 1;
   const int k = values_per_leaf_;
 
+  const auto budget = static_cast<double>(settings_.table_max_bytes);
+  // Quick refusal: the first tree's distinct thresholds are a lower bound of the grid
+  {
+    std::vector<std::vector<double>> first(static_cast<std::size_t>(p));
+    for (std::int64_t j = tree_begin_[0]; j < tree_begin_[1]; ++j)
+      if (nodes_[j].feature >= 0) first[nodes_[j].feature].push_back(nodes_[j].value);
+    double cells = 1.0;
+    for (auto& c : first) {
+      std::sort(c.begin(), c.end());
+      cells *= static_cast<double>(std::unique(c.begin(), c.end()) - c.begin() + 1);
+    }
+    if (3.0 * cells * k * sizeof(double) > budget) return tables_;
+  }
   // Grid of each group: distinct thresholds per input; cell c_f is (cut[c_f − 1], cut[c_f]]
   std::vector<std::vector<std::vector<double>>> cut(static_cast<std::size_t>(n_groups));
   double mean_bytes = 0.0;
@@ -303,7 +316,6 @@ std::vector<Forest::Table> Forest::build_table() const {
     if (std::ldexp(leaves, p) >= 0x1.0p26) return tables_;
   }
   // Memory while building: final means (8 B), exact sums (16 B), spreads (8 B) per value
-  const auto budget = static_cast<double>(settings_.table_max_bytes);
   if (3.0 * mean_bytes > budget) return tables_;
   const bool with_sd = 4.0 * mean_bytes <= budget;
 
