@@ -9,3 +9,18 @@ endfunction()
 
 drilos_add_executable(NAME drilos-pack SOURCES pack_main.cpp LIBS drilos::core)
 drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::core)
+
+# drilos::pipeline: the stage functions the per-stage mains and `drilos` call in-process
+find_package(Threads REQUIRED)
+add_library(drilos_pipeline STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/stages.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp)
+add_library(drilos::pipeline ALIAS drilos_pipeline)
+target_include_directories(drilos_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(drilos_pipeline PUBLIC drilos::core drilos::ml drilos::calib
+  PRIVATE OpenMP::OpenMP_CXX Threads::Threads drilos_warnings)
+
+drilos_add_executable(NAME drilos-sweep SOURCES sweep_main.cpp LIBS drilos::pipeline)
+drilos_add_executable(NAME drilos-report SOURCES report_main.cpp LIBS drilos::pipeline)
+drilos_add_executable(NAME drilos SOURCES drilos_main.cpp LIBS drilos::pipeline)

@@ -1,5 +1,7 @@
 #!/bin/sh
-# Installs dependencies, builds the release preset and runs the main job on the demo preset.
+# Installs dependencies, builds the release preset and runs the whole two-stage pipeline
+# (pack → sweep → train → calibrate → re-simulate, for the matrix then the coated sample,
+# then the report) on the demo preset. Rerunning resumes where it stopped.
 # Usage: sh scripts/demo.sh [preset-name-or-file] [output-dir]
 set -eu
 cd "$(dirname "$0")/.."
@@ -9,4 +11,5 @@ sh scripts/install-deps.sh
 cmake --preset release
 cmake --build --preset release -j "$(nproc)"
 mkdir -p "$out"
-build/release/pipeline/drilos-pack --preset "$preset" --out "$out"
+build/release/pipeline/drilos run --preset "$preset" --out "$out"
+echo "report: $out/report.md"

@@ -1,0 +1,157 @@
+#pragma once
+// The pipeline's stages after the sweep (seed §2.6, PHYSICS.md §8), as library calls that the
+// per-stage mains and the chaining command `drilos run` make in-process:
+//   train       sweep.h5 → forest.h5 (one forest per output, 80/20 split, R², importances)
+//   calibrate   forest.h5 + empirical (a, b, c mean ± se) → micro parameters (mean, ±se, cv)
+//   resimulate  packing + calibrated micro parameters → run.h5/curve.csv + fitted a, b, c
+// and run_pipeline, which chains pack → [matrix: sweep → train → calibrate → resimulate] →
+// [coated: the same, matrix fixed at its calibrated values] → report, skipping every stage
+// whose output already exists (each is written atomically, so existing = complete).
+//
+// Output folder of `drilos run --out DIR`:
+//   DIR/packing.h5, DIR/packing_coated.h5             pack
+//   DIR/<stage>/sweep/runs/run_NNNNN.h5, sweep.h5     sweep      (<stage> = matrix, coated)
+//   DIR/<stage>/forest.h5, train.toml, train.json     train
+//   DIR/<stage>/calibration.toml, calibration.json    calibrate
+//   DIR/<stage>/resim/run.h5, curve.csv; resim.toml   resimulate
+//   DIR/report.md, report.json, figures/*             report
+//   DIR/timings.toml                                  wall time of each stage run in this call
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "drilos/core/drainage_run.hpp"
+#include "drilos/core/packing.hpp"
+#include "drilos/calib/empirical.hpp"
+#include "drilos/pipeline/sweep.hpp"
+
+namespace drilos {
+class ConfigFile;
+class ConfigTable;
+}
+
+namespace drilos::pipeline {
+
+// [train]: the forest (paper §3.2: 200 trees, depth 50, seed 2, 80/20 split).
+struct TrainSettings {
+  int n_trees = 200;              // [-]
+  int max_depth = 50;             // [-]
+  int min_samples_leaf = 1;       // [-]
+  std::uint64_t seed = 2;         // forest seed (random_state)
+  double test_fraction = 0.2;     // [-] held out for R²
+  std::uint64_t split_seed = 2;   // seed of the train/test split
+  int permutation_repeats = 5;    // [-] shuffles per input for the permutation importance
+  int threads = 0;                // OpenMP threads of the fit (0 = default)
+};
+
+// [calibrate]: the inversion (calib::InversionSettings).
+struct CalibrateSettings {
+  std::string global = "direct_l";       // direct_l | crs2 | mlsl
+  std::string local = "nelder_mead";     // sbplx | nelder_mead | bobyqa
+  int global_max_evals = 1500;
+  int local_max_evals = 400;
+  int n_restarts = 4;
+  std::uint64_t seed = 2;
+};
+
+// [pipeline]: what to chain and against which empirical values.
+struct PipelineSettings {
+  std::string empirical;                 // CSV (calib empirical layout); "" = data/empirical_table2.csv
+  std::string empirical_source = "empirical";  // row source label to use
+  std::string matrix_treatment = "matrix";     // row treatment of stage 1
+  std::string coated_treatment = "coated";     // row treatment of stage 2
+  bool coated_stage = true;              // run stage 2 (needs [packing.coating] enabled)
+  bool figures = true;                   // gnuplot figures in the report, when gnuplot is installed
+};
+
+// Everything a preset holds, read and validated in one step (strict: unknown keys throw).
+struct Preset {
+  std::filesystem::path path;
+  std::string name;
+  core::PackingSettings packing;
+  core::SimulationSettings simulation;
+  SweepSettings sweep;
+  TrainSettings train;
+  CalibrateSettings calibrate;
+  PipelineSettings pipeline;
+};
+Preset load_preset(const std::string& name_or_path);
+// Reads the sections into the settings (used by load_preset and the per-stage mains).
+TrainSettings read_train_settings(const ConfigTable& t);
+CalibrateSettings read_calibrate_settings(const ConfigTable& t);
+PipelineSettings read_pipeline_settings(const ConfigTable& t);
+
+// ---- train ----------------------------------------------------------------------------
+struct TrainResult {
+  std::vector<std::string> input_names;   // p
+  std::vector<std::string> output_names;  // q (a, b, c)
+  std::vector<double> r2_test;            // q
+  std::vector<double> r2_oob;             // q
+  std::vector<std::vector<double>> mdi;   // [output][input], each output's column sums to 1
+  std::vector<std::vector<double>> permutation;  // [output][input], R² drop
+  int n_train = 0, n_test = 0;
+  double seconds = 0;
+};
+// Trains one forest per output of a, b, c on the successful simulations of sweep.h5 and
+// writes forest.h5 + train.toml + train.json into `dir` (atomically).
+TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
+                        const std::filesystem::path& dir);
+TrainResult read_train_result(const std::filesystem::path& train_toml);
+
+// ---- calibrate ------------------------------------------------------------------------
+struct CalibratedParameter {
+  std::string name;                       // surrogate input name (e.g. matrix_young_Pa)
+  std::array<double, 3> values{};         // at mean, mean + se, mean − se [Pa]
+  double mean = 0, cv = 0;                // over the three [Pa], [-]
+};
+struct CalibrationOutcome {
+  std::string treatment;
+  std::array<double, 3> target{};         // empirical a, b, c (mean)
+  std::array<double, 3> se{};             // their standard errors
+  std::array<double, 3> objective{};      // Eq. 8 at the optimum of each run [-]
+  std::array<std::array<double, 3>, 3> predicted{};  // forest (a, b, c) at each optimum
+  std::vector<CalibratedParameter> parameters;        // young, bond_strength
+  double seconds = 0;
+};
+// Inverts the forest of `dir`/forest.h5 against the empirical row, within the sweep's
+// ranges (read from sweep.h5); writes calibration.toml / calibration.json into `dir`.
+CalibrationOutcome calibrate_stage(const std::filesystem::path& forest_file,
+                                   const std::filesystem::path& sweep_file,
+                                   const calib::MacroParameters& empirical, const CalibrateSettings& s,
+                                   const std::filesystem::path& dir);
+CalibrationOutcome read_calibration(const std::filesystem::path& calibration_toml);
+calib::MacroParameters load_empirical(const PipelineSettings& p, const std::string& treatment);
+
+// ---- resimulate -----------------------------------------------------------------------
+struct ResimulationOutcome {
+  double a = 0, b = 0, c = 0, x_star = 0;           // fitted on the re-simulated curve
+  double se_a = 0, se_b = 0, se_c = 0, r2 = 0;
+  std::array<std::int64_t, 4> cracks{};             // cumulative at the end
+  double crack_area = 0;                            // [m²]
+  std::vector<double> pc, strain;                   // the curve
+  double young_Pa = 0, bond_strength_Pa = 0;        // what was simulated (varied material)
+  double seconds = 0;
+};
+// Runs the drainage with the calibrated parameters (values at the empirical mean) of
+// `material`, writes dir/resim/{run.h5,curve.csv} and dir/resim.toml.
+ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
+                                     const SweepSettings& sweep, const CalibrationOutcome& cal,
+                                     const std::filesystem::path& dir, const std::string& packing_source);
+ResimulationOutcome read_resimulation(const std::filesystem::path& resim_toml);
+
+// ---- the whole chain ------------------------------------------------------------------
+struct PipelineOptions {
+  std::filesystem::path out_dir;
+  std::string only;        // "" = all; else one of pack, sweep, train, calibrate, resimulate, report
+  int jobs = -1;           // ≥ 0 overrides [sweep] jobs
+  bool quiet = false;      // progress on stderr
+};
+// Runs (or resumes) the pipeline of `preset`. Prints one line per stage to `log`.
+void run_pipeline(const Preset& preset, const PipelineOptions& options, std::ostream& log);
+
+// The calibrated parameter of a stage as a simulation setting (the value at the mean).
+void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal);
+
+}  // namespace drilos::pipeline

@@ -1,0 +1,528 @@
+// Train, calibrate, resimulate and the chain of stages. The forest is ml's, the inversion
+// and the two-segment fit are calib's, the simulation is core's; this file moves data
+// between them and files.
+#include "drilos/pipeline/stages.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "drilos/base/atomic_file.hpp"
+#include "drilos/base/error.hpp"
+#include "drilos/base/h5.hpp"
+#include "drilos/base/toml_config.hpp"
+#include "drilos/calib/inversion.hpp"
+#include "drilos/calib/two_segment.hpp"
+#include "drilos/core/packing_input.hpp"
+#include "drilos/ml/dataset.hpp"
+#include "drilos/ml/forest.hpp"
+#include "drilos/ml/metrics.hpp"
+#include "drilos/pipeline/report.hpp"
+#include "text_out.hpp"
+
+namespace drilos::pipeline {
+
+using text::num;
+using text::quote;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int get_int(const ConfigTable& t, const std::string& key, int fallback, int lo, int hi = 1 << 30) {
+  const std::int64_t v = t.get<std::int64_t>(key, fallback);
+  if (v < lo || v > hi) t.fail(key, std::to_string(v), "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v);
+}
+
+std::uint64_t get_seed(const ConfigTable& t, const std::string& key, std::uint64_t fallback) {
+  const std::int64_t v = t.get<std::int64_t>(key, static_cast<std::int64_t>(fallback));
+  if (v < 0) t.fail(key, std::to_string(v), "an integer ≥ 0");
+  return static_cast<std::uint64_t>(v);
+}
+
+std::vector<double> vec(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Settings
+// ---------------------------------------------------------------------------------------
+
+TrainSettings read_train_settings(const ConfigTable& t) {
+  TrainSettings s;
+  s.n_trees = get_int(t, "n_trees", s.n_trees, 1);
+  s.max_depth = get_int(t, "max_depth", s.max_depth, 1);
+  s.min_samples_leaf = get_int(t, "min_samples_leaf", s.min_samples_leaf, 1);
+  s.seed = get_seed(t, "seed", s.seed);
+  s.test_fraction = t.get("test_fraction", s.test_fraction);
+  if (!(s.test_fraction > 0.0 && s.test_fraction < 1.0))
+    t.fail("test_fraction", num(s.test_fraction), "a fraction in (0, 1)");
+  s.split_seed = get_seed(t, "split_seed", s.split_seed);
+  s.permutation_repeats = get_int(t, "permutation_repeats", s.permutation_repeats, 1);
+  s.threads = get_int(t, "threads", s.threads, 0);
+  return s;
+}
+
+CalibrateSettings read_calibrate_settings(const ConfigTable& t) {
+  CalibrateSettings s;
+  s.global = t.get<std::string>("global", s.global);
+  s.local = t.get<std::string>("local", s.local);
+  try {
+    (void)calib::global_algorithm_from_string(s.global);
+  } catch (const std::exception&) {
+    t.fail("global", "'" + s.global + "'", "direct_l, crs2 or mlsl");
+  }
+  try {
+    (void)calib::local_algorithm_from_string(s.local);
+  } catch (const std::exception&) {
+    t.fail("local", "'" + s.local + "'", "sbplx, nelder_mead or bobyqa");
+  }
+  s.global_max_evals = get_int(t, "global_max_evals", s.global_max_evals, 1);
+  s.local_max_evals = get_int(t, "local_max_evals", s.local_max_evals, 1);
+  s.n_restarts = get_int(t, "n_restarts", s.n_restarts, 0);
+  s.seed = get_seed(t, "seed", s.seed);
+  return s;
+}
+
+PipelineSettings read_pipeline_settings(const ConfigTable& t) {
+  PipelineSettings s;
+  s.empirical = t.get<std::string>("empirical", s.empirical);
+  s.empirical_source = t.get<std::string>("empirical_source", s.empirical_source);
+  s.matrix_treatment = t.get<std::string>("matrix_treatment", s.matrix_treatment);
+  s.coated_treatment = t.get<std::string>("coated_treatment", s.coated_treatment);
+  s.coated_stage = t.get<bool>("coated_stage", s.coated_stage);
+  s.figures = t.get<bool>("figures", s.figures);
+  return s;
+}
+
+Preset load_preset(const std::string& name_or_path) {
+  Preset p;
+  p.path = core::resolve_preset(name_or_path);
+  p.name = name_or_path;
+  auto doc = ConfigFile::load(p.path);
+  p.packing = core::read_packing_settings(doc.table("packing"));
+  p.packing.preset = name_or_path;
+  core::read_simulation_settings(doc, p.simulation);
+  p.sweep = read_sweep_settings(doc.table("sweep"));
+  p.train = read_train_settings(doc.table("train"));
+  p.calibrate = read_calibrate_settings(doc.table("calibrate"));
+  p.pipeline = read_pipeline_settings(doc.table("pipeline"));
+  doc.finish();
+  core::validate(p.simulation);
+  // A relative empirical path is relative to the preset's folder
+  if (!p.pipeline.empirical.empty() && std::filesystem::path(p.pipeline.empirical).is_relative())
+    p.pipeline.empirical = (p.path.parent_path() / p.pipeline.empirical).string();
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------
+// train
+// ---------------------------------------------------------------------------------------
+
+TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
+                        const std::filesystem::path& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    auto f = h5::File::open(sweep_file);
+    const std::int64_t n_ok = f.has_attr("/", "n_ok") ? f.attr_int("/", "n_ok") : 0;
+    if (n_ok < 5)
+      fail(sweep_file.string(), "attribute n_ok", std::to_string(n_ok) + " successful simulations",
+           "at least 5 to train and test a forest (see draws/reason for the failures)");
+  }
+  const ml::Dataset data = ml::read_sweep(sweep_file, {}, {"a", "b", "c"});
+  // Paper §2.6: random 80 % train, 20 % test; one forest per output (MultiOutputRegressor)
+  const auto split = ml::train_test_split(data.n_samples(), s.test_fraction, s.split_seed);
+  const ml::Dataset train = ml::subset(data, split.train), test = ml::subset(data, split.test);
+  ml::ForestSettings fs;
+  fs.n_trees = s.n_trees;
+  fs.max_depth = s.max_depth;
+  fs.min_samples_leaf = s.min_samples_leaf;
+  fs.seed = s.seed;
+  fs.mode = ml::MultiOutput::per_output;
+  fs.n_threads = s.threads;
+  const ml::Forest forest = ml::Forest::fit(train.X, train.Y, fs, data.input_names, data.output_names);
+  const Eigen::VectorXd r2 = ml::r2_score(test.Y, forest.predict(test.X));
+  const auto perm = ml::permutation_importance(forest, test.X, test.Y, s.permutation_repeats, s.seed);
+
+  TrainResult r;
+  r.input_names = data.input_names;
+  r.output_names = data.output_names;
+  r.r2_test = vec(r2);
+  r.r2_oob = vec(forest.oob_r2());
+  const int p = forest.n_inputs(), q = forest.n_outputs();
+  r.mdi.assign(q, std::vector<double>(p));
+  r.permutation.assign(q, std::vector<double>(p));
+  for (int o = 0; o < q; ++o)
+    for (int i = 0; i < p; ++i) r.mdi[o][i] = forest.mdi_importance()(i, o), r.permutation[o][i] = perm.mean(i, o);
+  r.n_train = train.n_samples();
+  r.n_test = test.n_samples();
+  r.seconds = seconds_since(t0);
+
+  // forest.h5, then the summaries (train.toml last: it marks the stage complete)
+  std::filesystem::create_directories(dir);
+  forest.save(dir / "forest.h5");
+  std::ostringstream t, j;
+  t << "# drilos train: forest per output on " << sweep_file.string() << "\n"
+    << "n_train = " << r.n_train << "\nn_test = " << r.n_test << "\nseconds = " << num(r.seconds)
+    << "\nn_trees = " << s.n_trees << "\nmax_depth = " << s.max_depth << "\nseed = " << s.seed
+    << "\ninputs = " << quote([&] { std::string a; for (auto& n : r.input_names) a += (a.empty() ? "" : ",") + n; return a; }())
+    << "\noutputs = " << quote([&] { std::string a; for (auto& n : r.output_names) a += (a.empty() ? "" : ",") + n; return a; }())
+    << "\nr2_test = " << text::list(r.r2_test) << "\nr2_oob = " << text::list(r.r2_oob) << "\n";
+  j << "{\n  \"sweep\": " << quote(sweep_file.string()) << ",\n  \"n_train\": " << r.n_train
+    << ",\n  \"n_test\": " << r.n_test << ",\n  \"seconds\": " << text::jnum(r.seconds) << ",\n  \"outputs\": {";
+  for (int o = 0; o < q; ++o) {
+    t << "[importance." << r.output_names[o] << "]\nmdi = " << text::list(r.mdi[o])
+      << "\npermutation = " << text::list(r.permutation[o]) << "\n";
+    j << (o ? "," : "") << "\n    " << quote(r.output_names[o]) << ": {\"r2_test\": " << text::jnum(r.r2_test[o])
+      << ", \"r2_oob\": " << text::jnum(r.r2_oob[o]) << ", \"mdi\": {";
+    for (int i = 0; i < p; ++i) j << (i ? ", " : "") << quote(r.input_names[i]) << ": " << text::jnum(r.mdi[o][i]);
+    j << "}, \"permutation\": {";
+    for (int i = 0; i < p; ++i)
+      j << (i ? ", " : "") << quote(r.input_names[i]) << ": " << text::jnum(r.permutation[o][i]);
+    j << "}}";
+  }
+  j << "\n  }\n}\n";
+  write_text_atomic(dir / "train.json", j.str());
+  write_text_atomic(dir / "train.toml", t.str());
+  return r;
+}
+
+namespace {
+std::vector<std::string> split_names(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') out.push_back(cur), cur.clear();
+    else cur += c;
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+}  // namespace
+
+TrainResult read_train_result(const std::filesystem::path& path) {
+  auto doc = ConfigFile::load(path);
+  auto root = doc.root();
+  TrainResult r;
+  r.n_train = static_cast<int>(root.require<std::int64_t>("n_train"));
+  r.n_test = static_cast<int>(root.require<std::int64_t>("n_test"));
+  r.seconds = root.require<double>("seconds");
+  (void)root.get<std::int64_t>("n_trees", 0), (void)root.get<std::int64_t>("max_depth", 0),
+      (void)root.get<std::int64_t>("seed", 0);
+  r.input_names = split_names(root.require<std::string>("inputs"));
+  r.output_names = split_names(root.require<std::string>("outputs"));
+  r.r2_test = root.require<std::vector<double>>("r2_test");
+  r.r2_oob = root.require<std::vector<double>>("r2_oob");
+  const auto imp = root.sub("importance");
+  for (const auto& o : r.output_names) {
+    r.mdi.push_back(imp.sub(o).require<std::vector<double>>("mdi"));
+    r.permutation.push_back(imp.sub(o).require<std::vector<double>>("permutation"));
+  }
+  doc.finish();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// calibrate
+// ---------------------------------------------------------------------------------------
+
+calib::MacroParameters load_empirical(const PipelineSettings& p, const std::string& treatment) {
+  const std::filesystem::path file =
+      p.empirical.empty() ? core::data_dir() / "empirical_table2.csv" : std::filesystem::path(p.empirical);
+  const auto rows = calib::read_empirical_csv(file);
+  return calib::find_row(rows, p.empirical_source, treatment, file.string());
+}
+
+CalibrationOutcome calibrate_stage(const std::filesystem::path& forest_file, const std::filesystem::path& sweep_file,
+                                   const calib::MacroParameters& emp, const CalibrateSettings& s,
+                                   const std::filesystem::path& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ml::Forest forest = ml::Forest::load(forest_file);
+  // Bounds: the sweep's ranges (log scale where the sweep drew on one)
+  std::vector<calib::ParameterBound> bounds;
+  {
+    auto f = h5::File::open(sweep_file);
+    const auto names = f.read_strings("input_names");
+    const auto lo = f.read<double>("ranges/lower"), hi = f.read<double>("ranges/upper");
+    const auto lg = f.read<std::int32_t>("ranges/log_scale");
+    for (std::size_t i = 0; i < names.size(); ++i) bounds.push_back({names[i], lo[i], hi[i], lg[i] != 0});
+  }
+  calib::Surrogate sur{.input_names = forest.input_names(),
+                       .output_names = forest.output_names(),
+                       .predict = [&forest](const double* x, double* y) { forest.predict(x, y); },
+                       .source = forest_file.string()};
+  const auto problem = calib::make_problem(sur, bounds, {}, {"a", "b", "c"});
+  calib::InversionSettings is;
+  is.global = calib::global_algorithm_from_string(s.global);
+  is.local = calib::local_algorithm_from_string(s.local);
+  is.global_max_evals = s.global_max_evals;
+  is.local_max_evals = s.local_max_evals;
+  is.n_restarts = s.n_restarts;
+  is.seed = s.seed;
+  const auto cal = calib::calibrate(problem, emp, is);
+
+  CalibrationOutcome out;
+  out.treatment = emp.treatment;
+  out.target = {emp.a, emp.b, emp.c};
+  out.se = {emp.se_a, emp.se_b, emp.se_c};
+  for (int k = 0; k < 3; ++k) out.objective[k] = cal.runs[k].objective, out.predicted[k] = cal.runs[k].predicted;
+  for (const auto& p : cal.parameters) out.parameters.push_back({p.name, p.values, p.mean, p.cv});
+  out.seconds = seconds_since(t0);
+
+  // calibration.json, the micro file for drilos-simulate --micro, then calibration.toml
+  std::filesystem::create_directories(dir);
+  std::ostringstream t, j, m;
+  t << "# drilos calibrate: " << forest_file.string() << " against " << emp.source << "/" << emp.treatment << "\n"
+    << "treatment = " << quote(out.treatment) << "\ntarget = " << text::list({out.target.begin(), out.target.end()})
+    << "\nse = " << text::list({out.se.begin(), out.se.end()})
+    << "\nobjective = " << text::list({out.objective.begin(), out.objective.end()})
+    << "\nseconds = " << num(out.seconds) << "\nparameters = " << quote([&] {
+         std::string a;
+         for (auto& p : out.parameters) a += (a.empty() ? "" : ",") + p.name;
+         return a;
+       }()) << "\n";
+  const char* run_names[3] = {"mean", "plus_se", "minus_se"};
+  t << "[predicted]\n";
+  for (int k = 0; k < 3; ++k) t << run_names[k] << " = " << text::list({out.predicted[k].begin(), out.predicted[k].end()}) << "\n";
+  j << "{\n  \"treatment\": " << quote(out.treatment) << ",\n  \"target\": " << text::list({out.target.begin(), out.target.end()}, true)
+    << ",\n  \"se\": " << text::list({out.se.begin(), out.se.end()}, true)
+    << ",\n  \"objective\": " << text::list({out.objective.begin(), out.objective.end()}, true)
+    << ",\n  \"seconds\": " << text::jnum(out.seconds) << ",\n  \"parameters\": {";
+  for (std::size_t i = 0; i < out.parameters.size(); ++i) {
+    const auto& p = out.parameters[i];
+    t << "[parameter." << p.name << "]\nvalues = " << text::list({p.values.begin(), p.values.end()})
+      << "\nmean = " << num(p.mean) << "\ncv = " << num(p.cv) << "\n";
+    j << (i ? "," : "") << "\n    " << quote(p.name) << ": {\"values\": " << text::list({p.values.begin(), p.values.end()}, true)
+      << ", \"mean\": " << text::jnum(p.mean) << ", \"cv\": " << text::jnum(p.cv) << "}";
+  }
+  j << "\n  }\n}\n";
+  write_text_atomic(dir / "calibration.json", j.str());
+  const bool coating = !out.parameters.empty() && out.parameters[0].name.rfind("coating", 0) == 0;
+  m << "# calibrated micro parameters (value at the empirical mean), for drilos-simulate --micro\n[materials."
+    << (coating ? "coating" : "matrix") << "]\nyoung = " << num(out.parameters.at(0).values[0])
+    << "\nbond_strength = " << num(out.parameters.at(1).values[0]) << "\n";
+  write_text_atomic(dir / "calibrated_micro.toml", m.str());
+  write_text_atomic(dir / "calibration.toml", t.str());
+  return out;
+}
+
+CalibrationOutcome read_calibration(const std::filesystem::path& path) {
+  auto doc = ConfigFile::load(path);
+  auto root = doc.root();
+  CalibrationOutcome c;
+  c.treatment = root.require<std::string>("treatment");
+  auto arr3 = [&](const ConfigTable& t, const std::string& key) {
+    const auto v = t.require<std::vector<double>>(key);
+    if (v.size() != 3) t.fail(key, std::to_string(v.size()) + " values", "3");
+    return std::array<double, 3>{v[0], v[1], v[2]};
+  };
+  c.target = arr3(root, "target");
+  c.se = arr3(root, "se");
+  c.objective = arr3(root, "objective");
+  c.seconds = root.require<double>("seconds");
+  const auto pred = root.sub("predicted");
+  c.predicted = {arr3(pred, "mean"), arr3(pred, "plus_se"), arr3(pred, "minus_se")};
+  const auto par = root.sub("parameter");
+  for (const auto& name : split_names(root.require<std::string>("parameters"))) {
+    const auto t = par.sub(name);
+    c.parameters.push_back({name, arr3(t, "values"), t.require<double>("mean"), t.require<double>("cv")});
+  }
+  doc.finish();
+  if (c.parameters.size() != 2) fail(path.string(), "parameters", std::to_string(c.parameters.size()), "2 (young, bond_strength)");
+  return c;
+}
+
+void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal) {
+  sim = settings_for_draw(sim, material, {cal.parameters.at(0).values[0], cal.parameters.at(1).values[0]});
+}
+
+// ---------------------------------------------------------------------------------------
+// resimulate
+// ---------------------------------------------------------------------------------------
+
+ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
+                                     const SweepSettings& sweep, const CalibrationOutcome& cal,
+                                     const std::filesystem::path& dir, const std::string& packing_source) {
+  const auto t0 = std::chrono::steady_clock::now();
+  core::SimulationSettings s = sim;
+  apply_calibration(s, sweep.material, cal);
+  core::RunOptions opt;
+  opt.out_dir = dir / "resim";
+  opt.packing_source = packing_source;
+  opt.resume = std::filesystem::exists(opt.out_dir / "checkpoint.h5");
+  std::filesystem::create_directories(opt.out_dir);
+  const auto run = core::run_drainage(packing, s, opt);
+  if (!run.completed) fail(packing_source, "re-simulation", "an incomplete run", "all pressure steps");
+  ResimulationOutcome r;
+  r.young_Pa = s.materials[sweep.material].young_Pa;
+  r.bond_strength_Pa = s.materials[sweep.material].bond_strength_Pa;
+  for (const auto& st : run.steps) r.pc.push_back(st.pc), r.strain.push_back(st.strain);
+  r.cracks = run.steps.back().cracks_cum;
+  r.crack_area = run.steps.back().crack_area_cum;
+  calib::TwoSegmentSettings fs;
+  fs.min_points_per_segment = sweep.min_points_per_segment;
+  fs.x_star_min = sweep.x_star_min_Pa;
+  fs.x_star_max = sweep.x_star_max_Pa;
+  fs.source = (dir / "resim" / "curve.csv").string();
+  const auto fit = calib::fit_two_segment(r.pc, r.strain, fs);
+  r.a = fit.a, r.b = fit.b, r.c = fit.c, r.x_star = fit.x_star;
+  r.se_a = fit.se_a, r.se_b = fit.se_b, r.se_c = fit.se_c, r.r2 = fit.r2;
+  r.seconds = seconds_since(t0);
+  std::ostringstream t;
+  t << "# drilos re-simulation with the calibrated micro parameters of " << material_name(sweep.material) << "\n"
+    << "young = " << num(r.young_Pa) << "\nbond_strength = " << num(r.bond_strength_Pa) << "\na = " << num(r.a)
+    << "\nb = " << num(r.b) << "\nc = " << num(r.c) << "\nx_star = " << num(r.x_star) << "\nse_a = " << num(r.se_a)
+    << "\nse_b = " << num(r.se_b) << "\nse_c = " << num(r.se_c) << "\nr2 = " << num(r.r2)
+    << "\ncracks = " << text::list({double(r.cracks[0]), double(r.cracks[1]), double(r.cracks[2]), double(r.cracks[3])})
+    << "\ncrack_area = " << num(r.crack_area) << "\nseconds = " << num(r.seconds) << "\npc = " << text::list(r.pc)
+    << "\nstrain = " << text::list(r.strain) << "\n";
+  write_text_atomic(dir / "resim.toml", t.str());
+  return r;
+}
+
+ResimulationOutcome read_resimulation(const std::filesystem::path& path) {
+  auto doc = ConfigFile::load(path);
+  auto t = doc.root();
+  ResimulationOutcome r;
+  r.young_Pa = t.require<double>("young");
+  r.bond_strength_Pa = t.require<double>("bond_strength");
+  r.a = t.require<double>("a"), r.b = t.require<double>("b"), r.c = t.require<double>("c");
+  r.x_star = t.require<double>("x_star");
+  r.se_a = t.require<double>("se_a"), r.se_b = t.require<double>("se_b"), r.se_c = t.require<double>("se_c");
+  r.r2 = t.require<double>("r2");
+  const auto cr = t.require<std::vector<double>>("cracks");
+  for (std::size_t k = 0; k < 4 && k < cr.size(); ++k) r.cracks[k] = static_cast<std::int64_t>(cr[k]);
+  r.crack_area = t.require<double>("crack_area");
+  r.seconds = t.require<double>("seconds");
+  r.pc = t.require<std::vector<double>>("pc");
+  r.strain = t.require<std::vector<double>>("strain");
+  doc.finish();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// The chain
+// ---------------------------------------------------------------------------------------
+
+void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& log) {
+  static const std::vector<std::string> kStages = {"pack", "sweep", "train", "calibrate", "resimulate", "report"};
+  if (!o.only.empty() && std::find(kStages.begin(), kStages.end(), o.only) == kStages.end())
+    fail("command line", "--only", "'" + o.only + "'", "pack, sweep, train, calibrate, resimulate or report");
+  const auto& dir = o.out_dir;
+  std::filesystem::create_directories(dir);
+  std::ostringstream timings;
+  timings << "# wall time [s] of the stages run by the last `drilos run` (skipped: already complete)\n";
+  // A stage runs when asked for alone, or (in a full run) when its output is missing
+  auto wanted = [&](const std::string& stage, const std::filesystem::path& output) {
+    if (!o.only.empty()) return o.only == stage;
+    return !std::filesystem::exists(output);
+  };
+  auto need = [&](const std::filesystem::path& input, const std::string& stage) {
+    if (!std::filesystem::exists(input))
+      fail(input.string(), "input of stage " + stage, "missing file", "the output of the earlier stage (run `drilos run` without --only)");
+  };
+  auto timed = [&](const std::string& label, auto&& fn) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    const double dt = seconds_since(t0);
+    log << "  " << label << ": " << text::sig(dt, 4) << " s\n" << std::flush;
+    std::string key = label;
+    for (char& c : key) if (c == ' ') c = '_';
+    timings << key << " = " << num(dt) << "\n";
+  };
+  auto skipped = [&](const std::string& label) { log << "  " << label << ": done already, skipped\n" << std::flush; };
+
+  // pack: the matrix and the coated packing
+  const auto packing_file = dir / "packing.h5", coated_file = dir / "packing_coated.h5";
+  const bool want_coated = preset.pipeline.coated_stage;
+  if (want_coated && !preset.packing.coating.enabled)
+    fail(preset.path.string(), "pipeline.coated_stage", "true with packing.coating.enabled = false",
+         "coating enabled, or coated_stage = false");
+  if (wanted("pack", want_coated ? coated_file : packing_file) || (o.only.empty() && !std::filesystem::exists(packing_file))) {
+    timed("pack", [&] {
+      const auto matrix = core::generate_matrix(preset.packing);
+      const std::string toml = core::packing_settings_toml(preset.packing);
+      core::write_packing_h5(packing_file, matrix, toml);
+      if (want_coated) core::write_packing_h5(coated_file, core::generate_coated(preset.packing, matrix), toml);
+    });
+  } else skipped("pack");
+
+  // The two calibration stages
+  struct Stage {
+    std::string name, treatment;
+    std::int32_t material;
+    std::filesystem::path packing;
+  };
+  std::vector<Stage> stages = {{"matrix", preset.pipeline.matrix_treatment, core::kMatrix, packing_file}};
+  if (want_coated) stages.push_back({"coated", preset.pipeline.coated_treatment, core::kCoating, coated_file});
+  core::SimulationSettings sim = preset.simulation;
+  for (const auto& st : stages) {
+    const auto sdir = dir / st.name;
+    SweepSettings sw = preset.sweep;
+    sw.material = st.material;
+    if (o.jobs >= 0) sw.jobs = o.jobs;
+    const auto sweep_file = sdir / "sweep" / "sweep.h5";
+    // sweep
+    if (wanted("sweep", sweep_file)) {
+      need(st.packing, "sweep");
+      timed(st.name + " sweep", [&] {
+        const auto packing = core::load_packing(st.packing);
+        SweepOptions so{.sweep_dir = sdir / "sweep", .packing_hash = core::file_hash(st.packing),
+                        .packing_source = st.packing.string(), .quiet = o.quiet};
+        const auto r = run_sweep(packing, sim, sw, so);
+        log << "  " << st.name << " sweep: " << r.n_ok << " ok, " << r.n_failed << " failed, " << r.n_run_now
+            << " simulated now (" << sw.n_simulations << " draws, " << to_string(sw.sampling) << ")\n";
+      });
+    } else skipped(st.name + " sweep");
+    // train
+    if (wanted("train", sdir / "train.toml")) {
+      need(sweep_file, "train");
+      timed(st.name + " train", [&] {
+        const auto r = train_stage(sweep_file, preset.train, sdir);
+        log << "  " << st.name << " train: R² test a " << text::sig(r.r2_test[0]) << ", b " << text::sig(r.r2_test[1])
+            << ", c " << text::sig(r.r2_test[2]) << " (" << r.n_train << " train / " << r.n_test << " test)\n";
+      });
+    } else skipped(st.name + " train");
+    // calibrate
+    if (wanted("calibrate", sdir / "calibration.toml")) {
+      need(sdir / "forest.h5", "calibrate");
+      timed(st.name + " calibrate", [&] {
+        const auto emp = load_empirical(preset.pipeline, st.treatment);
+        const auto c = calibrate_stage(sdir / "forest.h5", sweep_file, emp, preset.calibrate, sdir);
+        log << "  " << st.name << " calibrate: E = " << text::sig(c.parameters[0].values[0], 4) << " Pa (cv "
+            << text::sig(100 * c.parameters[0].cv) << " %), σt = " << text::sig(c.parameters[1].values[0], 4)
+            << " Pa (cv " << text::sig(100 * c.parameters[1].cv) << " %), OF " << text::sig(100 * c.objective[0]) << " %\n";
+      });
+    } else skipped(st.name + " calibrate");
+    // resimulate
+    need(sdir / "calibration.toml", "resimulate");
+    const auto cal = read_calibration(sdir / "calibration.toml");
+    if (wanted("resimulate", sdir / "resim.toml")) {
+      timed(st.name + " resimulate", [&] {
+        const auto packing = core::load_packing(st.packing);
+        const auto r = resimulate_stage(packing, sim, sw, cal, sdir, st.packing.string());
+        log << "  " << st.name << " resimulate: a " << text::sig(r.a) << " 1/Pa, b " << text::sig(r.b) << " 1/Pa, c "
+            << text::sig(r.c) << "\n";
+      });
+    } else skipped(st.name + " resimulate");
+    // Stage 2 keeps the matrix at its calibrated values
+    if (st.material == core::kMatrix) apply_calibration(sim, core::kMatrix, cal);
+  }
+
+  // report
+  if (wanted("report", dir / "report.md")) {
+    timed("report", [&] {
+      ReportOptions ro;
+      ro.figures = preset.pipeline.figures;
+      ro.empirical = preset.pipeline.empirical;
+      write_report(dir, ro, log);
+    });
+  } else skipped("report");
+  write_text_atomic(dir / "timings.toml", timings.str());
+}
+
+}  // namespace drilos::pipeline

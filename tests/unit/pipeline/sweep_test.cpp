@@ -1,0 +1,250 @@
+// Sweep stage: reproducible draws inside their ranges (linear and log), settings errors,
+// resume after an interruption, independence of the number of jobs, failures recorded.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+#include "drilos/base/error.hpp"
+#include "drilos/base/h5.hpp"
+#include "drilos/base/toml_config.hpp"
+#include "drilos/core/packing_input.hpp"
+#include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/sweep.hpp"
+
+namespace pl = drilos::pipeline;
+namespace core = drilos::core;
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("drilos_pipeline_test_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+// A small coupled drainage: 96 FCC spheres, 8 pressure steps, short equilibrations.
+core::SimulationSettings small_simulation() {
+  core::SimulationSettings s;
+  s.drainage.pc_steps = {1500, 3000, 4500, 6000, 7500, 9000, 10500, 12000};
+  s.equilibrium_max_steps = 400;
+  s.equilibrium_check_interval = 100;
+  s.permeability = false;
+  s.tortuosity = false;
+  s.section = false;
+  s.laser_points = 64;
+  return s;
+}
+
+pl::SweepSettings small_sweep(std::int64_t n) {
+  pl::SweepSettings s;
+  s.n_simulations = n;
+  s.seed = 11;
+  s.min_points_per_segment = 3;
+  return s;
+}
+
+pl::SweepOptions opts(const std::filesystem::path& dir, const std::string& hash, std::int64_t stop_after = -1) {
+  pl::SweepOptions o;
+  o.sweep_dir = dir;
+  o.packing_hash = hash;
+  o.stop_after = stop_after;
+  return o;
+}
+
+const core::Packing& packing() {
+  static const core::Packing p = core::load_packing(std::string(DRILOS_SOURCE_DIR) + "/tests/e2e/data/fcc_small.txt");
+  return p;
+}
+
+}  // namespace
+
+TEST(SweepDraws, LatinHypercubeHitsEveryStratumOfEachParameterOnce) {
+  for (const std::int64_t n : {1, 7, 100}) {
+    const auto u = pl::draw_unit(n, 2, 5, pl::Sampling::latin_hypercube);
+    for (int d = 0; d < 2; ++d) {
+      std::vector<int> hits(static_cast<std::size_t>(n), 0);
+      for (const auto& row : u) {
+        ASSERT_GE(row[d], 0.0);
+        ASSERT_LT(row[d], 1.0);
+        ++hits[static_cast<std::size_t>(std::floor(row[d] * static_cast<double>(n)))];
+      }
+      for (int h : hits) EXPECT_EQ(h, 1) << "n = " << n << ", dimension " << d;
+    }
+  }
+}
+
+TEST(SweepDraws, SameSeedGivesSameDrawsAndAnotherSeedOthers) {
+  pl::SweepSettings s = small_sweep(50);
+  const auto a = pl::draw_parameters(s), b = pl::draw_parameters(s);
+  EXPECT_EQ(a, b);
+  s.seed = 12;
+  EXPECT_NE(a, pl::draw_parameters(s));
+  s.sampling = pl::Sampling::uniform;
+  const auto c = pl::draw_parameters(s);
+  // Uniform draws are per-point streams: a longer sweep extends a shorter one
+  s.n_simulations = 80;
+  const auto d = pl::draw_parameters(s);
+  EXPECT_TRUE(std::equal(c.begin(), c.end(), d.begin()));
+}
+
+TEST(SweepDraws, MatrixDrawsStayInsidePaperRanges) {
+  pl::SweepSettings s = small_sweep(250);
+  for (const auto sampling : {pl::Sampling::latin_hypercube, pl::Sampling::uniform}) {
+    s.sampling = sampling;
+    for (const auto& p : pl::draw_parameters(s)) {
+      EXPECT_GE(p[0], 6e6);
+      EXPECT_LE(p[0], 9e6);
+      EXPECT_GE(p[1], 400.0);
+      EXPECT_LE(p[1], 1000.0);
+    }
+  }
+}
+
+TEST(SweepDraws, CoatingBondStrengthIsUniformInLogSpaceOverItsDecades) {
+  pl::SweepSettings s = small_sweep(90);
+  s.material = core::kCoating;
+  const auto draws = pl::draw_parameters(s);
+  // Each of the 90 strata of ln σt over [ln 2e5, ln 1e14] holds one draw; on a linear scale
+  // almost all draws would instead lie above 1e12 Pa
+  std::vector<int> hits(90, 0);
+  int below_1e9 = 0;
+  for (const auto& p : draws) {
+    EXPECT_GE(p[1], 2e5);
+    EXPECT_LE(p[1], 1e14);
+    EXPECT_GE(p[0], 6e6);
+    EXPECT_LE(p[0], 22e6);
+    const double u = (std::log(p[1]) - std::log(2e5)) / (std::log(1e14) - std::log(2e5));
+    ++hits[static_cast<std::size_t>(std::floor(u * 90))];
+    if (p[1] < 1e9) ++below_1e9;
+  }
+  for (int h : hits) EXPECT_EQ(h, 1);
+  // ln(1e9/2e5)/ln(1e14/2e5) = 0.4235 → 38.1 of 90 strata, ±1 for the stratum holding 1e9
+  EXPECT_NEAR(below_1e9, 38, 1);
+}
+
+TEST(ParameterRange, LinearMidpointIsMeanLogMidpointIsGeometricMean) {
+  const pl::ParameterRange lin{"x", "Pa", 400.0, 1000.0, false};
+  const pl::ParameterRange lg{"y", "Pa", 2e5, 1e14, true};
+  EXPECT_DOUBLE_EQ(lin.value(0.0), 400.0);
+  EXPECT_DOUBLE_EQ(lin.value(1.0), 1000.0);
+  EXPECT_DOUBLE_EQ(lin.value(0.5), 700.0);
+  EXPECT_NEAR(lg.value(0.0), 2e5, 1e-6);
+  EXPECT_NEAR(lg.value(1.0) / 1e14, 1.0, 1e-12);
+  EXPECT_NEAR(lg.value(0.5) / std::sqrt(2e5 * 1e14), 1.0, 1e-12);
+}
+
+TEST(SweepSettings, InvertedRangeNamesFileAndKey) {
+  auto doc = drilos::ConfigFile::parse("[sweep.matrix]\nyoung_min = 9e6\nyoung_max = 6e6\n", "bad.toml");
+  try {
+    (void)pl::read_sweep_settings(doc.table("sweep"));
+    FAIL() << "no error";
+  } catch (const drilos::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find("sweep.matrix.young_max"), std::string::npos) << m;
+  }
+}
+
+TEST(SweepSettings, UnknownKeyAndBadValuesAreErrors) {
+  auto doc = drilos::ConfigFile::parse("[sweep]\nn_simulations = 4\nn_simulation = 5\n", "typo.toml");
+  (void)pl::read_sweep_settings(doc.table("sweep"));
+  EXPECT_THROW(doc.finish(), drilos::Error);
+  auto zero = drilos::ConfigFile::parse("[sweep]\nn_simulations = 0\n", "zero.toml");
+  EXPECT_THROW((void)pl::read_sweep_settings(zero.table("sweep")), drilos::Error);
+  auto mat = drilos::ConfigFile::parse("[sweep]\nmaterial = \"sand\"\n", "mat.toml");
+  EXPECT_THROW((void)pl::read_sweep_settings(mat.table("sweep")), drilos::Error);
+  auto neg = drilos::ConfigFile::parse("[sweep.coating]\nbond_strength_min = -1\n", "neg.toml");
+  EXPECT_THROW((void)pl::read_sweep_settings(neg.table("sweep")), drilos::Error);
+  // Settings round-trip through their TOML text
+  const pl::SweepSettings s = small_sweep(9);
+  auto again = drilos::ConfigFile::parse(pl::sweep_settings_toml(s), "roundtrip");
+  const auto t = pl::read_sweep_settings(again.table("sweep"));
+  again.finish();
+  EXPECT_EQ(pl::sweep_settings_toml(t), pl::sweep_settings_toml(s));
+}
+
+TEST(Sweep, ResumedSweepEqualsUninterruptedAndSkipsFinishedSimulations) {
+  const auto sim = small_simulation();
+  const auto s = small_sweep(4);
+  const auto d_full = fresh_dir("full"), d_cut = fresh_dir("cut");
+  const auto full = pl::run_sweep(packing(), sim, s, opts(d_full, "p"));
+  ASSERT_TRUE(full.complete);
+  EXPECT_EQ(full.n_run_now, 4);
+  // Interrupted after 1 simulation: no sweep.h5 yet, one run file
+  auto cut = pl::run_sweep(packing(), sim, s, opts(d_cut, "p", 1));
+  EXPECT_FALSE(cut.complete);
+  EXPECT_FALSE(std::filesystem::exists(d_cut / "sweep.h5"));
+  EXPECT_EQ(cut.records.size(), 1u);
+  // Resume with another number of jobs: only the 3 missing simulations run
+  auto s2 = s;
+  s2.jobs = 2;
+  cut = pl::run_sweep(packing(), sim, s2, opts(d_cut, "p"));
+  ASSERT_TRUE(cut.complete);
+  EXPECT_EQ(cut.n_run_now, 3);
+  EXPECT_EQ(slurp(d_cut / "sweep.h5"), slurp(d_full / "sweep.h5"));
+  // A third call simulates nothing
+  cut = pl::run_sweep(packing(), sim, s, opts(d_cut, "p"));
+  EXPECT_EQ(cut.n_run_now, 0);
+  // The records carry curves and fits
+  const auto rec = pl::read_sweep_records(d_full / "sweep.h5");
+  ASSERT_EQ(rec.size(), 4u);
+  for (const auto& r : rec) {
+    EXPECT_EQ(r.pc.size(), sim.drainage.pc_steps.size()) << r.reason;
+    if (r.status == pl::RunStatus::ok) {
+      EXPECT_TRUE(std::isfinite(r.a) && std::isfinite(r.b) && std::isfinite(r.c));
+    } else {
+      EXPECT_FALSE(r.reason.empty());
+    }
+  }
+  // Run files of this sweep are rejected by a sweep with other settings
+  auto other = s;
+  other.seed = 99;
+  EXPECT_THROW((void)pl::run_sweep(packing(), sim, other, opts(d_full, "p")), drilos::Error);
+  EXPECT_THROW((void)pl::run_sweep(packing(), sim, s, opts(d_full, "other packing")),
+               drilos::Error);
+}
+
+TEST(Sweep, SweepFileDoesNotDependOnTheNumberOfJobs) {
+  const auto sim = small_simulation();
+  auto s = small_sweep(3);
+  s.seed = 21;
+  const auto d1 = fresh_dir("jobs1"), d2 = fresh_dir("jobs3");
+  s.jobs = 1;
+  ASSERT_TRUE(pl::run_sweep(packing(), sim, s, opts(d1, "p")).complete);
+  s.jobs = 3;
+  ASSERT_TRUE(pl::run_sweep(packing(), sim, s, opts(d2, "p")).complete);
+  EXPECT_EQ(slurp(d1 / "sweep.h5"), slurp(d2 / "sweep.h5"));
+}
+
+TEST(Sweep, FailedFitsAreRecordedWithTheirReasonAndExcludedFromTraining) {
+  const auto sim = small_simulation();
+  auto s = small_sweep(2);
+  s.min_points_per_segment = 6;  // 8 pressure steps cannot give 6 points on each side
+  const auto d = fresh_dir("fail");
+  const auto r = pl::run_sweep(packing(), sim, s, opts(d, "p"));
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.n_ok, 0);
+  EXPECT_EQ(r.n_failed, 2);
+  const auto rec = pl::read_sweep_records(d / "sweep.h5");
+  for (const auto& x : rec) {
+    EXPECT_EQ(x.status, pl::RunStatus::fit_failed);
+    EXPECT_NE(x.reason.find("simulation"), std::string::npos) << x.reason;
+  }
+  auto f = drilos::h5::File::open(d / "sweep.h5");
+  EXPECT_FALSE(f.exists("inputs"));
+  EXPECT_EQ(f.attr_int("/", "n_ok"), 0);
+  try {
+    (void)pl::train_stage(d / "sweep.h5", {}, d / "train");
+    FAIL() << "trained on no data";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("n_ok"), std::string::npos) << e.what();
+  }
+}
