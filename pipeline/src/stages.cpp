@@ -350,6 +350,7 @@ ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::S
   const auto t0 = std::chrono::steady_clock::now();
   core::SimulationSettings s = sim;
   apply_calibration(s, sweep.material, cal);
+  s.dem.n_threads = 1;  // as in the sweep the forest was trained on (DEM results depend on the thread count)
   core::RunOptions opt;
   opt.out_dir = dir / "resim";
   opt.packing_source = packing_source;

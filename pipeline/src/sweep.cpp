@@ -405,7 +405,15 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
       if (k >= todo.size()) return;
       const std::size_t i = todo[k];
       try {
-        SimulationRecord r = run_one(packing, sim, s, static_cast<std::int64_t>(i), draws[i]);
+        // Each simulation on a fresh thread: per-thread library state (CGAL's default random
+        // generator, OpenMP settings) starts the same for every simulation, so a result does
+        // not depend on which simulations ran before it in this process (resume, jobs).
+        SimulationRecord r;
+        std::thread fresh([&] {
+          omp_set_num_threads(1);
+          r = run_one(packing, sim, s, static_cast<std::int64_t>(i), draws[i]);
+        });
+        fresh.join();
         write_run_file(runs_dir / run_file_name(static_cast<std::int64_t>(i)), r, identity);
         const std::int64_t f = ++finished;
         if (!options.quiet) {
@@ -442,8 +450,10 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   result.complete = result.records.size() == n;
   if (result.complete) {
     result.sweep_file = options.sweep_dir / "sweep.h5";
+    SweepSettings recorded = s;
+    recorded.jobs = 0;  // the file must not depend on the number of jobs
     const std::string provenance = "packing " + options.packing_source + " (hash " + options.packing_hash +
-                                   ")\n" + sweep_settings_toml(s) + core::settings_toml(sim);
+                                   ")\n" + sweep_settings_toml(recorded) + core::settings_toml(sim);
     write_sweep_file(result.sweep_file, result.records, s, identity, provenance);
   }
   return result;

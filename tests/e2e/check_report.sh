@@ -21,7 +21,7 @@ awk -F'|' '
       n_par++
       for (k = 3; k <= 6; k++) if (!inside(trim($k), lo, hi)) { print "out of range: " name " " $k; bad = 1 }
     }
-    if ((name == "a" || name == "b" || name == "c") && trim($3) ~ /^-?[0-9.]+(e-?[0-9]+)?$/) n_r2++
+    if ((name == "a" || name == "b" || name == "c") && trim($3) ~ /^-?[0-9.]+(e[-+]?[0-9]+)?$/) n_r2++
   }
   END {
     if (n_par != 4) { print "calibrated parameter rows: " n_par ", expected 4"; bad = 1 }
