@@ -487,7 +487,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     if (r.pc.size() > n_steps) n_steps = r.pc.size(), longest = &r;
   std::vector<double> params, macro, strain(n * n_steps, kNaN), sat(n * n_steps, kNaN), area;
   std::vector<std::int32_t> status;
-  std::vector<std::int64_t> index, cracks, unconverged;
+  std::vector<std::int64_t> index, cracks, unconverged, steps;
   std::vector<std::string> reason;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& r = records[i];
@@ -499,6 +499,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     cracks.insert(cracks.end(), r.cracks.begin(), r.cracks.end());
     area.push_back(r.crack_area);
     unconverged.push_back(r.n_unconverged);
+    steps.push_back(static_cast<std::int64_t>(r.pc.size()));
     for (std::size_t k = 0; k < r.strain.size(); ++k) strain[i * n_steps + k] = r.strain[k], sat[i * n_steps + k] = r.saturation[k];
   }
   AtomicFile out(path);
@@ -535,6 +536,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     f.set_attr("draws/cracks", "columns", "tensile_matrix,tensile_coating,shear_matrix,shear_coating");
     f.write("draws/crack_area", area, "m2");
     f.write("draws/n_unconverged", unconverged);
+    f.write("draws/n_steps", steps);
     if (longest != nullptr) {
       f.write("curves/pc", longest->pc, "Pa");
       f.write("curves/strain", strain.data(), {n, n_steps}, "1");
@@ -565,6 +567,7 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
   const auto area = f.read<double>("draws/crack_area");
   const auto unconverged = f.read<std::int64_t>("draws/n_unconverged");
   std::vector<double> pc, strain, sat;
+  const auto steps = f.read<std::int64_t>("draws/n_steps");
   if (f.exists("curves/pc")) {
     pc = f.read<double>("curves/pc");
     strain = f.read<double>("curves/strain");
@@ -582,11 +585,9 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
     for (int k = 0; k < 4; ++k) r.cracks[k] = cracks[i * 4 + k];
     r.crack_area = area[i];
     r.n_unconverged = unconverged[i];
-    for (std::size_t k = 0; k < pc.size(); ++k) {
-      const double e = strain[i * pc.size() + k];
-      if (std::isnan(e)) break;
+    for (std::size_t k = 0; k < pc.size() && static_cast<std::int64_t>(k) < steps[i]; ++k) {
       r.pc.push_back(pc[k]);
-      r.strain.push_back(e);
+      r.strain.push_back(strain[i * pc.size() + k]);
       r.saturation.push_back(sat[i * pc.size() + k]);
     }
   }
