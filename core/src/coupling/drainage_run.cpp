@@ -380,7 +380,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     os.particle_density = s.materials[0].density_kg_m3;
     const observe::Result ob = observer.observe(parts, pores_view(net, ds.phase), lo, hi, os);
     r.height = ob.height;
-    r.strain = std::log1p((h0 - ob.height) / h0);  // true strain, shrinkage > 0 (PHYSICS §6)
+    r.strain = -std::log1p((ob.height - h0) / h0);  // true strain ln(h0/h), shrinkage > 0 (seed Eq. 7)
     r.porosity = ob.porosity;
     r.permeability = ob.permeability;
     r.tortuosity = ob.tortuosity;

@@ -59,7 +59,7 @@ TEST(MatrixPacking, CroppedPorosityMatchesTargetWithinOnePercentagePoint) {
 TEST(MatrixPacking, CiPresetReachesItsPorosity) {
   auto doc = ConfigFile::load(std::filesystem::path(DRILOS_SOURCE_DIR) / "data/presets/ci.toml");
   const PackingSettings s = read_packing_settings(doc.table("packing"));
-  doc.finish();
+  doc.finish_section("packing");
   const Packing p = generate_matrix(s);
   EXPECT_NEAR(porosity_of(p, kMatrix, p.box_lo, p.box_hi), s.porosity, 0.01);
   EXPECT_GT(p.size(), 200u);

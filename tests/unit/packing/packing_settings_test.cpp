@@ -98,7 +98,7 @@ TEST(Presets, ShippedPresetsReadStrictlyAndResolveByName) {
     EXPECT_EQ(path.filename(), std::string(name) + ".toml");
     auto doc = ConfigFile::load(path);
     const PackingSettings s = read_packing_settings(doc.table("packing"));
-    EXPECT_NO_THROW(doc.finish()) << name;
+    EXPECT_NO_THROW(doc.finish_section("packing")) << name;
     EXPECT_GT(s.coarse.n_sites, 0) << name;
     EXPECT_GT(s.fine.n_sites, s.coarse.n_sites) << name;
   }

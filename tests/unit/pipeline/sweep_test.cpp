@@ -273,3 +273,23 @@ TEST(Sweep, FailedFitsAreRecordedWithTheirReasonAndExcludedFromTraining) {
     EXPECT_NE(std::string(e.what()).find("n_ok"), std::string::npos) << e.what();
   }
 }
+
+// Every shipped preset is read whole and strictly (unknown keys anywhere are errors), and the
+// paper preset keeps the paper's calibration settings (§2.6: 250 simulations, 200 trees,
+// depth 50, seed 2, 80/20 split; 50 Pa pressure steps up to 10 kPa).
+TEST(Presets, ShippedPresetsLoadWholeAndStrict) {
+  setenv("DRILOS_DATA_DIR", (std::filesystem::path(DRILOS_SOURCE_DIR) / "data").c_str(), 1);
+  for (const char* name : {"ci", "demo", "paper"}) {
+    EXPECT_NO_THROW(drilos::pipeline::load_preset(name)) << name;
+  }
+  const auto paper = drilos::pipeline::load_preset("paper");
+  EXPECT_EQ(paper.sweep.n_simulations, 250);
+  EXPECT_EQ(paper.train.n_trees, 200);
+  EXPECT_EQ(paper.train.max_depth, 50);
+  EXPECT_EQ(paper.train.seed, 2u);
+  EXPECT_DOUBLE_EQ(paper.train.test_fraction, 0.2);
+  const auto& pc = paper.simulation.drainage.pc_steps;
+  ASSERT_EQ(pc.size(), 200u);
+  EXPECT_DOUBLE_EQ(pc.front(), 50.0);
+  EXPECT_DOUBLE_EQ(pc.back(), 10000.0);
+}

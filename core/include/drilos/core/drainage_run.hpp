@@ -97,7 +97,7 @@ struct StepRecord {
   double pc = 0.0;                 // [Pa] capillary pressure
   double saturation = 0.0;         // [-] water saturation Sw after the step
   double height = 0.0;             // [m] mean top-surface height (laser line)
-  double strain = 0.0;             // [-] true vertical strain ln(1 + (h0 − h)/h0)
+  double strain = 0.0;             // [-] true vertical strain ln(h0/h) (seed Eq. 7, shrinkage > 0)
   double porosity = 0.0;           // [-] in the initial box below the current height
   std::array<std::int64_t, 4> cracks_new{};  // tensile-matrix, tensile-coating, shear-matrix, shear-coating
   std::array<std::int64_t, 4> cracks_cum{};  // cumulative, same order

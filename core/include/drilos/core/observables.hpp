@@ -65,9 +65,10 @@ void laser_line(std::span<const Vec3> position, std::span<const double> radius,
 
 // Engineering strain with shrinkage positive: e = (h0 − h) / h0   [-]
 inline double engineering_strain(double h, double h0) { return (h0 - h) / h0; }
-// True strain as in PHYSICS §6: ε = ln(1 + e), e as above (positive in shrinkage) [-].
-// Note: this is ln((2 h0 − h)/h0), not ln(h0/h); both agree to first order in e.
-inline double true_strain(double h, double h0) { return std::log1p(engineering_strain(h, h0)); }
+// True (logarithmic) strain, seed Eq. 7: ε = ln(1 + e) with the signed engineering strain
+// e = (h − h0)/h0, sign flipped so that shrinkage is positive: ε = −ln(1 + e) = ln(h0/h) [-].
+// The same definition as calib::true_strain, so simulated and measured curves compare.
+inline double true_strain(double h, double h0) { return -std::log1p((h - h0) / h0); }
 
 // =======================================================================================
 // 2. Porosity and bulk density of a box with the spheres clipped at its faces
