@@ -15,6 +15,7 @@
 #include "drilos/calib/empirical.hpp"
 #include "drilos/calib/forest_surrogate.hpp"
 #include "drilos/calib/inversion.hpp"
+#include "drilos/base/main.hpp"
 
 using namespace drilos::calib;
 
@@ -159,10 +160,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

@@ -12,6 +12,7 @@
 #include "drilos/calib/empirical.hpp"
 #include "drilos/calib/experiment.hpp"
 #include "drilos/calib/synthesis.hpp"
+#include "drilos/base/main.hpp"
 
 namespace fs = std::filesystem;
 using namespace drilos::calib;
@@ -101,10 +102,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

@@ -14,6 +14,7 @@
 #include "drilos/base/toml_config.hpp"
 #include "drilos/core/drainage_run.hpp"
 #include "drilos/core/packing_input.hpp"
+#include "drilos/base/main.hpp"
 
 namespace {
 
@@ -171,10 +172,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

@@ -9,16 +9,12 @@
 #include "csv_table.hpp"
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
+#include "format.hpp"
 
 namespace drilos::calib {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(8);
-  s << v;
-  return s.str();
-}
+using detail::num;
 
 // Times must increase strictly (a sensor clock never runs backwards or repeats a stamp).
 void require_increasing(const detail::CsvTable& t, int col, const std::vector<double>& time) {

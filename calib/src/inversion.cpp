@@ -18,16 +18,12 @@
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
+#include "format.hpp"
 
 namespace drilos::calib {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(8);
-  s << v;
-  return s.str();
-}
+using detail::num;
 
 std::string lower(std::string s) {
   for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
