@@ -4,6 +4,7 @@
 #include "drilos/core/drainage_run.hpp"
 
 #include <algorithm>
+#include <span>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -205,6 +206,28 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
   const auto positions = [&]() -> const std::vector<Vec3>& {
     return s.rigid ? rigid_position : state.position;
   };
+  // Grains the laser sees as the sample's surface (rigid mode: all). A grain knocked loose
+  // and in free flight is not: one that touches no grain and no wall and moves fast enough
+  // to cross its own radius within 1000 time steps is left out of the laser line.
+  std::vector<std::uint8_t> surface;
+  const auto surface_mask = [&]() -> std::span<const std::uint8_t> {
+    if (s.rigid) return {};
+    surface.assign(packing.size(), 0);
+    for (std::size_t i = 0; i < packing.size(); ++i)
+      surface[i] = state.velocity[i].norm() * 1000.0 * state.dt_s < packing.radius[i] ? 1 : 0;
+    const Contacts& c = state.contacts;
+    for (std::size_t k = 0; k < c.flags.size(); ++k)
+      if (c.flags[k] & kTouching) surface[static_cast<std::size_t>(c.i[k])] = surface[static_cast<std::size_t>(c.j[k])] = 1;
+    for (int w = 0; w < 6; ++w) {
+      const Wall& wall = state.walls[static_cast<std::size_t>(w)];
+      if (wall.mode == WallMode::kOff) continue;
+      const int axis = w / 2;
+      const double inward = (w % 2 == 0) ? 1.0 : -1.0;  // xmin, xmax, ymin, ... (YADE order)
+      for (std::size_t i = 0; i < packing.size(); ++i)
+        if (packing.radius[i] - inward * (state.position[i][axis] - wall.position_m) > 0.0) surface[i] = 1;
+    }
+    return surface;
+  };
 
   DrainageState ds;
   std::vector<StepRecord> records;
@@ -267,7 +290,8 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
            std::to_string(net.n_pores()) + " pores of the rebuilt network");
   } else {
     ds = saturated_state(net, s.drainage);
-    const observe::Particles settled{positions(), packing.radius, packing.aggregate, packing.material};
+    const observe::Particles settled{positions(), packing.radius, packing.aggregate, packing.material,
+                                     surface_mask()};
     h0 = observer.height(settled, lo, hi, s.laser_points);
     classes = observe::throat_classes(net.throat_radius);
   }
@@ -369,7 +393,8 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     for (std::size_t p = 0; p < ds.phase.size(); ++p)
       trapped += ds.phase[p] == kWater && ds.trapped[p] ? 1 : 0;
     r.n_trapped_water = trapped;
-    const observe::Particles parts{positions(), packing.radius, packing.aggregate, packing.material};
+    const observe::Particles parts{positions(), packing.radius, packing.aggregate, packing.material,
+                                   surface_mask()};
     observe::Settings os;
     os.laser_points = s.laser_points;
     os.permeability = s.permeability;

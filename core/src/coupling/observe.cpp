@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "drilos/base/error.hpp"
 
@@ -22,6 +23,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Observer::Impl {
   LaserLine line;
+  std::vector<Vec3> surface_position;  // the grains of Particles::surface, reused
+  std::vector<double> surface_radius;
   PermeabilityWorkspaceHandle permeability;
   TortuosityWorkspace tortuosity;
   SectionWorkspace section;
@@ -33,7 +36,18 @@ Observer::~Observer() = default;
 double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points) {
   LaserLineSettings ls;
   ls.n_points = n_points;
-  laser_line(p.position, p.radius, lo, hi, ls, impl_->line);
+  if (p.surface.empty()) {
+    laser_line(p.position, p.radius, lo, hi, ls, impl_->line);
+  } else {
+    impl_->surface_position.clear();
+    impl_->surface_radius.clear();
+    for (std::size_t i = 0; i < p.radius.size(); ++i)
+      if (p.surface[i]) {
+        impl_->surface_position.push_back(p.position[i]);
+        impl_->surface_radius.push_back(p.radius[i]);
+      }
+    laser_line(impl_->surface_position, impl_->surface_radius, lo, hi, ls, impl_->line);
+  }
   return impl_->line.mean_height;
 }
 
@@ -123,6 +137,7 @@ double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int 
     const double x = lo.x() + (hi.x() - lo.x()) * (k + 0.5) / n_points;
     double best = -std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.radius.size(); ++i) {
+      if (!p.surface.empty() && !p.surface[i]) continue;
       const double dx = x - p.position[i].x(), dy = y - p.position[i].y();
       const double h2 = p.radius[i] * p.radius[i] - dx * dx - dy * dy;
       if (h2 > 0.0) best = std::max(best, p.position[i].z() + std::sqrt(h2));

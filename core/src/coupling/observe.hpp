@@ -22,6 +22,10 @@ struct Particles {
   std::span<const double> radius;         // [m]
   std::span<const std::int32_t> aggregate;
   std::span<const std::int32_t> material;
+  // Optional: 1 for the grains the laser can see as the sample's surface (those touching
+  // another grain or a wall); empty = all. A grain in free flight (knocked loose and not yet
+  // landed) is not the sample's surface.
+  std::span<const std::uint8_t> surface;
 };
 
 // Pore graph as plain arrays; face bits: bit (2 axis + side), side 0 low, 1 high.
