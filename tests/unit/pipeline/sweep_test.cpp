@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
@@ -21,7 +22,9 @@ namespace {
 
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 // Two sweeps agree: same draws and outcomes exactly, curves and fits to 1e-9 relative.
