@@ -421,6 +421,14 @@ std::vector<Forest::Table> Forest::build_table() const {
   return tables_;
 }
 
+// Cell of x in a prediction table: per input, the number of thresholds below x[f].
+std::int64_t Forest::table_cell(const Table& T, const double* x) const {
+  std::int64_t c = 0;
+  for (int f = 0; f < n_inputs_; ++f)
+    c += count_below(T.cuts.data() + T.cut_begin[f], T.cut_begin[f + 1] - T.cut_begin[f], x[f]) * T.stride[f];
+  return c;
+}
+
 void Forest::predict(const double* x, double* y) const {
   const std::vector<Table>& tables_ = tables();
   if (tables_.empty()) {
@@ -431,9 +439,7 @@ void Forest::predict(const double* x, double* y) const {
   const int k = values_per_leaf_;
   for (std::size_t g = 0; g < tables_.size(); ++g) {
     const Table& T = tables_[g];
-    std::int64_t c = 0;
-    for (int f = 0; f < n_inputs_; ++f)
-      c += count_below(T.cuts.data() + T.cut_begin[f], T.cut_begin[f + 1] - T.cut_begin[f], x[f]) * T.stride[f];
+    const std::int64_t c = table_cell(T, x);
     const double* m = T.mean.data() + c * k;
     for (int o = 0; o < k; ++o) y[g * k + o] = m[o];
   }
@@ -448,9 +454,7 @@ void Forest::predict_spread(const double* x, double* mean, double* sd) const {
   const int k = values_per_leaf_;
   for (std::size_t g = 0; g < tables_.size(); ++g) {
     const Table& T = tables_[g];
-    std::int64_t c = 0;
-    for (int f = 0; f < n_inputs_; ++f)
-      c += count_below(T.cuts.data() + T.cut_begin[f], T.cut_begin[f + 1] - T.cut_begin[f], x[f]) * T.stride[f];
+    const std::int64_t c = table_cell(T, x);
     for (int o = 0; o < k; ++o) {
       mean[g * k + o] = T.mean[c * k + o];
       sd[g * k + o] = T.sd[c * k + o];

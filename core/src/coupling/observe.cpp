@@ -8,18 +8,12 @@
 
 #include "drilos/base/error.hpp"
 
-#if __has_include("drilos/core/observables.hpp")
 #include "drilos/core/observables.hpp"
-#define DRILOS_HAVE_OBSERVABLES 1
-#else
-#define DRILOS_HAVE_OBSERVABLES 0
-#endif
 
 namespace drilos::core::observe {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-#if DRILOS_HAVE_OBSERVABLES
 
 struct Observer::Impl {
   LaserLine line;
@@ -122,60 +116,6 @@ void write_frames(const std::string& particles_path, const std::string& pores_pa
   write_pores_vtp(pores_path, pores.centre, pores.volume, pores.water);
 }
 
-#else  // without the observables module: simple stand-ins, flow observables NaN
 
-struct Observer::Impl {};
-Observer::Observer() : impl_(std::make_unique<Impl>()) {}
-Observer::~Observer() = default;
-
-// Brute-force laser line along x at mid y: height = max over spheres of zc + √(r² − dx² − dy²).
-double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points) {
-  const double y = 0.5 * (lo.y() + hi.y());
-  double sum = 0.0;
-  int hits = 0;
-  for (int k = 0; k < n_points; ++k) {
-    const double x = lo.x() + (hi.x() - lo.x()) * (k + 0.5) / n_points;
-    double best = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < p.radius.size(); ++i) {
-      if (!p.surface.empty() && !p.surface[i]) continue;
-      const double dx = x - p.position[i].x(), dy = y - p.position[i].y();
-      const double h2 = p.radius[i] * p.radius[i] - dx * dx - dy * dy;
-      if (h2 > 0.0) best = std::max(best, p.position[i].z() + std::sqrt(h2));
-    }
-    if (std::isfinite(best)) { sum += best; ++hits; }
-  }
-  if (hits == 0) fail("", "laser line", "no sphere under the line", "a packing under the laser");
-  return sum / hits;
-}
-
-Result Observer::observe(const Particles& p, const Pores&, const Vec3& lo, const Vec3& hi,
-                         const Settings& s) {
-  Result r;
-  r.height = height(p, lo, hi, s.laser_points);
-  double solid = 0.0;
-  for (const double rad : p.radius) solid += 4.0 / 3.0 * std::numbers::pi * rad * rad * rad;
-  const double box = (hi.x() - lo.x()) * (hi.y() - lo.y()) * (r.height - lo.z());
-  r.porosity = 1.0 - solid / box;
-  r.permeability = r.tortuosity = r.section_inter_area = kNaN;
-  return r;
-}
-
-std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius) {
-  std::array<std::int64_t, 4> c{};
-  for (const double r : throat_radius) {
-    if (!(r > 0.0)) continue;
-    c[r > 1e-4 ? 0 : r > 1e-5 ? 1 : r > 1.3e-6 ? 2 : 3] += 1;
-  }
-  return c;
-}
-
-bool have_observables() { return false; }
-
-void write_frames(const std::string&, const std::string&, const Particles&, std::span<const Vec3>,
-                  std::span<const Vec3>, std::span<const std::int32_t>, const Pores&) {
-  fail("", "frames", "ParaView output requested", "a build with the observables module");
-}
-
-#endif
 
 }  // namespace drilos::core::observe

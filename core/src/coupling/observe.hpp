@@ -1,10 +1,7 @@
 #pragma once
-// The coupling's one door to the observables module (core/include/drilos/core/observables.hpp,
-// branch `obs`): plain arrays in, numbers out. observe.cpp is the only file that includes
-// observables.hpp, so its types never meet those of dem.hpp / drainage.hpp in one
-// translation unit. Without the observables module (it lands separately), observe.cpp
-// falls back to a brute-force laser line and unclipped porosity, and reports the flow
-// observables as NaN.
+// The coupling's one door to the observables module (core/include/drilos/core/observables.hpp):
+// plain arrays in, numbers out. observe.cpp is the only file that includes observables.hpp,
+// so its types never meet those of dem.hpp / drainage.hpp in one translation unit.
 #include <array>
 #include <cstdint>
 #include <memory>

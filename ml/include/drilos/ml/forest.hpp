@@ -161,6 +161,7 @@ class Forest {
   struct Table;
   std::vector<Table> build_table() const;
   const std::vector<Table>& tables() const;  // builds on first use
+  std::int64_t table_cell(const Table& table, const double* x) const;  // cell of x in a table
   // Descent layout: per tree breadth-first, leaves loop onto themselves (value +inf,
   // feature 0, child = own index) so a block of trees can descend in lockstep without
   // branches; walk_leaf_value_ (one output) or walk_leaf_offset_ (joint) per node.
