@@ -41,8 +41,8 @@ int run(int argc, char** argv) {
   CLI::App app{"drilos-simulate: coupled DEM-2PFV drainage of a packing (or --rigid invasion only)"};
   std::string packing_path, box_text, config_path, micro_path, out_dir = "run", pc_list;
   std::optional<double> young, bond, coat_young, coat_bond, gamma, pc_first, pc_last, pc_step,
-      tolerance;
-  std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every;
+      tolerance, max_force_ratio, fluid_update;
+  std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
   std::optional<std::string> air_face, water_face, bridge_law, frames;
   bool rigid = false, resume = false, no_bridges = false, no_retri = false, no_perm = false,
        no_tort = false, no_section = false, quiet = false;
@@ -66,6 +66,11 @@ int run(int argc, char** argv) {
   app.add_option("--max-steps", max_steps, "DEM step cap per pressure step (100000)");
   app.add_option("--min-steps", min_steps, "DEM steps always taken per pressure step (0)");
   app.add_option("--check-interval", check_interval, "DEM steps between equilibrium checks (100)");
+  app.add_option("--max-force-ratio", max_force_ratio,
+                 "largest particle resultant / mean contact force of equilibrium (1; inf: no bound)");
+  app.add_option("--fluid-update", fluid_update,
+                 "rebuild the network and fluid forces when a grain has moved this fraction of its radius (0.1; 0: forces constant)");
+  app.add_option("--laser-lines", laser_lines, "parallel laser lines averaged for the height (1)");
   app.add_option("--threads", threads, "OpenMP threads of the DEM (0: all)");
   app.add_option("--bridge-law", bridge_law, "laplace_young (default) or toroidal");
   app.add_option("--frames", frames, "pressure-step indices of ParaView frames, comma-separated");
@@ -120,6 +125,9 @@ int run(int argc, char** argv) {
   if (air_face) s.drainage.air_face = face_from_name(*air_face, "--air-face");
   if (water_face) s.drainage.water_face = face_from_name(*water_face, "--water-face");
   if (tolerance) s.equilibrium_tolerance = *tolerance;
+  if (max_force_ratio) s.equilibrium_max_force_ratio = *max_force_ratio;
+  if (fluid_update) s.fluid_update_displacement = *fluid_update;
+  if (laser_lines) s.laser_lines = static_cast<int>(*laser_lines);
   if (max_steps) s.equilibrium_max_steps = *max_steps;
   if (min_steps) s.equilibrium_min_steps = *min_steps;
   if (check_interval) s.equilibrium_check_interval = *check_interval;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 
 #include "drilos/base/atomic_file.hpp"
@@ -45,22 +46,48 @@ struct SpeedAccumulator {
 struct EquilibriumOutcome {
   std::int64_t steps = 0;
   bool converged = false;
-  double ratio = 0.0;
+  double ratio = 0.0;      // mean unbalanced-force ratio at the end
+  double max_ratio = 0.0;  // largest particle resultant / mean contact force at the end
 };
 
-// DEM steps until the unbalanced-force ratio falls below the tolerance (checked every
-// check_interval steps, after min_steps), or the cap; speeds sampled at every check.
+// Largest displacement since `anchor` relative to the particle radius [-].
+double max_relative_displacement(const std::vector<Vec3>& pos, const std::vector<Vec3>& anchor,
+                                 const std::vector<double>& radius) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < pos.size(); ++i)
+    worst = std::max(worst, (pos[i] - anchor[i]).squaredNorm() / (radius[i] * radius[i]));
+  return std::sqrt(worst);
+}
+
+// DEM steps until equilibrium: the mean unbalanced-force ratio below the tolerance and no
+// particle above the max-force bound (checked every check_interval steps, after min_steps),
+// or the cap; speeds sampled at every check. With `update` (fluid forces that follow the
+// grains): at a check where a particle has moved more than fluid_update_displacement × its
+// radius since the last update, `update` rebuilds the forces and the equilibration goes on.
 EquilibriumOutcome equilibrate_sampled(const Model& model, State& state, const SimulationSettings& s,
-                                       SpeedAccumulator& speeds) {
+                                       SpeedAccumulator& speeds, const std::vector<double>& radius,
+                                       const std::function<void()>& update) {
   EquilibriumOutcome out;
+  const bool follow = update && s.fluid_update_displacement > 0.0;
+  std::vector<Vec3> anchor;
+  if (follow) anchor = state.position;
   while (out.steps < s.equilibrium_max_steps) {
     const std::int64_t n = std::min(s.equilibrium_check_interval, s.equilibrium_max_steps - out.steps);
     steps(model, state, n);
     out.steps += n;
     speeds.add(state.velocity);
-    if (out.steps < s.equilibrium_min_steps) continue;
-    out.ratio = unbalanced_force_ratio(model, state);
-    if (out.ratio < s.equilibrium_tolerance) {
+    const bool checked = out.steps >= s.equilibrium_min_steps;
+    if (checked) {
+      out.ratio = unbalanced_force_ratio(model, state);
+      out.max_ratio = max_unbalanced_force_ratio(model, state);
+    }
+    if (follow && out.steps < s.equilibrium_max_steps &&
+        max_relative_displacement(state.position, anchor, radius) > s.fluid_update_displacement) {
+      update();
+      anchor = state.position;
+      continue;
+    }
+    if (checked && out.ratio < s.equilibrium_tolerance && out.max_ratio < s.equilibrium_max_force_ratio) {
       out.converged = true;
       break;
     }
@@ -275,7 +302,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
   if (!resumed && !s.rigid && s.settle) {
     state.external_force.assign(packing.size(), Vec3::Zero());
     SpeedAccumulator ignored;
-    const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, ignored);
+    const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, ignored, packing.radius, nullptr);
     settle_steps = eq.steps;
     settle_converged = eq.converged;
   }
@@ -292,7 +319,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     ds = saturated_state(net, s.drainage);
     const observe::Particles settled{positions(), packing.radius, packing.aggregate, packing.material,
                                      surface_mask()};
-    h0 = observer.height(settled, lo, hi, s.laser_points);
+    h0 = observer.height(settled, lo, hi, s.laser_points, s.laser_lines);
     classes = observe::throat_classes(net.throat_radius);
   }
   std::size_t cracks_seen = s.rigid ? 0 : state.cracks.size();
@@ -344,44 +371,72 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 
     // 2. Fluid forces: pore pressures and menisci, plus pendular bridges in drained regions
     t0 = Clock::now();
-    fluid_forces(net, ds, fluid);
-    fluid.resize(packing.size(), Vec3::Zero());
-    if (s.bridges) {
-      dry_edges(net, ds.phase, edges);
-      const BridgeSummary b = add_bridge_forces(edges, positions(), packing.radius, r.pc,
-                                                s.drainage.surface_tension, s.bridge_law, fluid);
-      r.n_bridges = b.n_bridges;
-      r.bridge_force = b.total_force;
-    }
-    for (const Vec3& f : fluid) r.fluid_force += f;
+    const auto evaluate_forces = [&] {
+      fluid_forces(net, ds, fluid);
+      fluid.resize(packing.size(), Vec3::Zero());
+      r.n_bridges = 0;
+      r.bridge_force = 0.0;
+      if (s.bridges) {
+        dry_edges(net, ds.phase, edges);
+        const BridgeSummary b = add_bridge_forces(edges, positions(), packing.radius, r.pc,
+                                                  s.drainage.surface_tension, s.bridge_law, fluid);
+        r.n_bridges = b.n_bridges;
+        r.bridge_force = b.total_force;
+      }
+      r.fluid_force = Vec3::Zero();
+      for (const Vec3& f : fluid) r.fluid_force += f;
+    };
+    evaluate_forces();
     r.t_forces = seconds_since(t0);
 
-    // 3. Mechanical equilibrium under the fluid forces, held constant (PHYSICS §5)
+    // Rebuilds the network from the current positions; new pores inherit the phase of the
+    // old pore holding their centre; reservoirs and trapping re-evaluated
+    const auto rebuild_network = [&] {
+      auto t1 = Clock::now();
+      PoreNetwork next = build_network(state.position, packing.radius, lo, hi);
+      r.t_triangulation += seconds_since(t1);
+      t1 = Clock::now();
+      ds = transfer_state(net, ds, next, s.drainage);
+      air_above_old_top(net, next, ds, s.drainage);
+      net = std::move(next);
+      r.t_invasion += seconds_since(t1);
+    };
+
+    // 3. Mechanical equilibrium under the fluid forces. They are held constant (PHYSICS §5)
+    //    while the grains stay within fluid_update_displacement × R of the positions the
+    //    network was built from; beyond, the network is rebuilt, the invasion re-run at this
+    //    pc and the forces re-evaluated, and the equilibration goes on.
     SpeedAccumulator speeds;
     if (!s.rigid) {
       t0 = Clock::now();
       state.external_force = fluid;
       state.stage = static_cast<std::int32_t>(k);
-      const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, speeds);
+      double t_network = 0.0;
+      const auto update = [&] {
+        const auto t1 = Clock::now();
+        rebuild_network();
+        const InvasionReport again = invade(net, ds, r.pc, s.drainage);
+        r.n_invaded += again.n_invaded;
+        r.breakthrough = r.breakthrough || again.breakthrough;
+        const auto t2 = Clock::now();
+        evaluate_forces();
+        r.t_forces += seconds_since(t2);
+        state.external_force = fluid;
+        ++r.network_updates;
+        t_network += seconds_since(t1);
+      };
+      const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, speeds, packing.radius,
+                                                        s.retriangulate ? std::function<void()>(update) : nullptr);
       r.equilibrium_steps = eq.steps;
       r.converged = eq.converged;
       r.unbalanced_ratio = eq.ratio;
+      r.max_force_ratio = eq.max_ratio;
       r.time_s = state.time_s;
       for (int w = 0; w < 6; ++w) r.wall_force[static_cast<std::size_t>(w)] = state.walls[static_cast<std::size_t>(w)].force_N;
-      r.t_dem = seconds_since(t0);
+      r.t_dem = seconds_since(t0) - t_network;
 
-      // 4. Re-triangulate the moved packing; new pores inherit the phase of the old pore
-      //    holding their centre; reservoirs and trapping re-evaluated
-      if (s.retriangulate) {
-        t0 = Clock::now();
-        PoreNetwork next = build_network(state.position, packing.radius, lo, hi);
-        r.t_triangulation += seconds_since(t0);
-        t0 = Clock::now();
-        ds = transfer_state(net, ds, next, s.drainage);
-        air_above_old_top(net, next, ds, s.drainage);
-        net = std::move(next);
-        r.t_invasion += seconds_since(t0);
-      }
+      // 4. Re-triangulate the moved packing for the observables and the next step
+      if (s.retriangulate) rebuild_network();
     }
     r.speed_mean = speeds.mean;
     r.speed_std = speeds.stddev();
@@ -397,6 +452,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
                                    surface_mask()};
     observe::Settings os;
     os.laser_points = s.laser_points;
+    os.laser_lines = s.laser_lines;
     os.permeability = s.permeability;
     os.tortuosity = s.tortuosity;
     os.section = s.section;

@@ -27,12 +27,10 @@ struct Observer::Impl {
 Observer::Observer() : impl_(std::make_unique<Impl>()) {}
 Observer::~Observer() = default;
 
-double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points) {
-  LaserLineSettings ls;
-  ls.n_points = n_points;
-  if (p.surface.empty()) {
-    laser_line(p.position, p.radius, lo, hi, ls, impl_->line);
-  } else {
+double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int n_points, int n_lines) {
+  std::span<const Vec3> position = p.position;
+  std::span<const double> radius = p.radius;
+  if (!p.surface.empty()) {
     impl_->surface_position.clear();
     impl_->surface_radius.clear();
     for (std::size_t i = 0; i < p.radius.size(); ++i)
@@ -40,9 +38,25 @@ double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int 
         impl_->surface_position.push_back(p.position[i]);
         impl_->surface_radius.push_back(p.radius[i]);
       }
-    laser_line(impl_->surface_position, impl_->surface_radius, lo, hi, ls, impl_->line);
+    position = impl_->surface_position;
+    radius = impl_->surface_radius;
   }
-  return impl_->line.mean_height;
+  LaserLineSettings ls;
+  ls.n_points = n_points;
+  if (n_lines <= 1) {
+    laser_line(position, radius, lo, hi, ls, impl_->line);
+    return impl_->line.mean_height;
+  }
+  // Mean over the points of every line that hit a grain
+  double sum = 0.0;
+  std::int64_t hits = 0;
+  for (int j = 0; j < n_lines; ++j) {
+    ls.offset = lo.y() + (j + 0.5) * (hi.y() - lo.y()) / n_lines;
+    laser_line(position, radius, lo, hi, ls, impl_->line);
+    sum += impl_->line.mean_height * impl_->line.n_hits;
+    hits += impl_->line.n_hits;
+  }
+  return sum / static_cast<double>(hits);
 }
 
 namespace {
@@ -62,7 +76,7 @@ Result Observer::observe(const Particles& p, const Pores& pores, const Vec3& lo,
                          const Settings& s) {
   Result r;
   // Laser line, then porosity of the box below the surface (spheres clipped at its faces)
-  r.height = height(p, lo, hi, s.laser_points);
+  r.height = height(p, lo, hi, s.laser_points, s.laser_lines);
   Vec3 top = hi;
   top.z() = r.height;
   r.porosity = porosity_in_box(p.position, p.radius, lo, top, s.particle_density).porosity;

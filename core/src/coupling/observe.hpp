@@ -38,6 +38,7 @@ struct Pores {
 
 struct Settings {
   int laser_points = 640;
+  int laser_lines = 1;  // parallel lines, evenly spaced across y (1: the centre line)
   bool permeability = true, tortuosity = true, section = true;
   double section_pixel = 3e-6;  // [m]
   double section_z = 0.0;       // [m] fixed section height
@@ -58,8 +59,10 @@ class Observer {
   ~Observer();
   Observer(const Observer&) = delete;
   Observer& operator=(const Observer&) = delete;
-  // Laser-line mean height of the top surface [m].
-  double height(const Particles& p, const Vec3& box_lo, const Vec3& box_hi, int n_points);
+  // Laser-line mean height of the top surface [m]: the mean over the points of n_lines
+  // parallel lines along x (1: the centre line; else at the centres of n_lines equal strips
+  // in y) that hit a grain.
+  double height(const Particles& p, const Vec3& box_lo, const Vec3& box_hi, int n_points, int n_lines = 1);
   Result observe(const Particles& p, const Pores& pores, const Vec3& box_lo, const Vec3& box_hi,
                  const Settings& s);
 

@@ -93,6 +93,12 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.equilibrium_check_interval = get_int(d, "equilibrium_check_interval", s.equilibrium_check_interval, 1);
   s.equilibrium_max_steps = get_int(d, "equilibrium_max_steps", s.equilibrium_max_steps, 0);
   s.equilibrium_min_steps = get_int(d, "equilibrium_min_steps", s.equilibrium_min_steps, 0);
+  s.equilibrium_max_force_ratio = d.get("equilibrium_max_force_ratio", s.equilibrium_max_force_ratio);
+  if (!(s.equilibrium_max_force_ratio > 0.0))
+    d.fail("equilibrium_max_force_ratio", fmt(s.equilibrium_max_force_ratio), "a number > 0 (inf: no bound)");
+  s.fluid_update_displacement = d.get("fluid_update_displacement", s.fluid_update_displacement);
+  if (!(s.fluid_update_displacement >= 0.0) || !std::isfinite(s.fluid_update_displacement))
+    d.fail("fluid_update_displacement", fmt(s.fluid_update_displacement), "a fraction of the radius ≥ 0 (0: forces constant)");
   s.rigid = d.get<bool>("rigid", s.rigid);
   s.settle = d.get<bool>("settle", s.settle);
   s.retriangulate = d.get<bool>("retriangulate", s.retriangulate);
@@ -103,6 +109,7 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   else if (law == "toroidal") s.bridge_law = BridgeLaw::toroidal;
   else d.fail("bridge_law", "'" + law + "'", "'laplace_young' or 'toroidal'");
   s.laser_points = static_cast<int>(get_int(d, "laser_points", s.laser_points, 1));
+  s.laser_lines = static_cast<int>(get_int(d, "laser_lines", s.laser_lines, 1));
   s.permeability = d.get<bool>("permeability", s.permeability);
   s.tortuosity = d.get<bool>("tortuosity", s.tortuosity);
   s.section = d.get<bool>("section", s.section);
@@ -159,6 +166,10 @@ void validate(const SimulationSettings& s) {
   if (s.equilibrium_max_steps < s.equilibrium_min_steps)
     bad("equilibrium_max_steps", std::to_string(s.equilibrium_max_steps),
         "≥ equilibrium_min_steps = " + std::to_string(s.equilibrium_min_steps));
+  if (!(s.equilibrium_max_force_ratio > 0.0))
+    bad("equilibrium_max_force_ratio", fmt(s.equilibrium_max_force_ratio), "> 0 (inf: no bound)");
+  if (!(s.fluid_update_displacement >= 0.0) || !std::isfinite(s.fluid_update_displacement))
+    bad("fluid_update_displacement", fmt(s.fluid_update_displacement), "≥ 0 (0: forces constant)");
   if (s.materials.size() < 2) bad("materials", std::to_string(s.materials.size()), "matrix and coating");
   for (std::size_t k = 0; k < s.materials.size(); ++k) {
     const std::string name = k < 2 ? kMaterialNames[k] : std::to_string(k);
@@ -169,6 +180,7 @@ void validate(const SimulationSettings& s) {
           "a finite strength > 0 Pa");
   }
   if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
+  if (s.laser_lines < 1) bad("laser_lines", std::to_string(s.laser_lines), "≥ 1");
   if (!(s.section_pixel_m > 0.0)) bad("section_pixel", fmt(s.section_pixel_m), "> 0 m");
   for (const auto f : s.frames)
     if (f < 0) bad("frames", std::to_string(f), "pressure-step indices ≥ 0");
@@ -189,12 +201,15 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "equilibrium_check_interval = " << s.equilibrium_check_interval << "\n";
   o << "equilibrium_max_steps = " << s.equilibrium_max_steps << "\n";
   o << "equilibrium_min_steps = " << s.equilibrium_min_steps << "\n";
+  o << "equilibrium_max_force_ratio = " << fmt(s.equilibrium_max_force_ratio) << "\n";
+  o << "fluid_update_displacement = " << fmt(s.fluid_update_displacement) << "\n";
   o << "rigid = " << (s.rigid ? "true" : "false") << "\n";
   o << "settle = " << (s.settle ? "true" : "false") << "\n";
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";
   o << "bridges = " << (s.bridges ? "true" : "false") << "\n";
   o << "bridge_law = \"" << (s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young") << "\"\n";
   o << "laser_points = " << s.laser_points << "\n";
+  o << "laser_lines = " << s.laser_lines << "\n";
   o << "permeability = " << (s.permeability ? "true" : "false") << "\n";
   o << "tortuosity = " << (s.tortuosity ? "true" : "false") << "\n";
   o << "section = " << (s.section ? "true" : "false") << "\n";

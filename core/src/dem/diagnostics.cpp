@@ -56,12 +56,10 @@ double critical_time_step(const Model& model, const State& s) {
   return dt_min;
 }
 
-double unbalanced_force_ratio(const Model& model, const State& s) {
-  const std::size_t n = model.n_particles;
-  // Mean |resultant| over particles (serial sums: deterministic)
-  double sum_res = 0.0;
-  for (std::size_t p = 0; p < n; ++p) sum_res += s.force[p].norm();
-  // Mean |contact force| over force-carrying contacts and wall contacts
+namespace {
+
+// Mean |contact force| over force-carrying contacts and wall contacts [N]; 0 if none.
+double mean_contact_force(const State& s) {
   const Contacts& c = s.contacts;
   double sum_contact = 0.0;
   std::size_t n_contact = 0;
@@ -75,9 +73,29 @@ double unbalanced_force_ratio(const Model& model, const State& s) {
       sum_contact += w.force_N;  // each wall contact force is normal and ≥ 0
       n_contact += static_cast<std::size_t>(w.n_contacts);
     }
-  const double mean_res = sum_res / static_cast<double>(n);
-  if (n_contact == 0 || sum_contact <= 0.0) return mean_res > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-  return mean_res / (sum_contact / static_cast<double>(n_contact));
+  return n_contact == 0 ? 0.0 : sum_contact / static_cast<double>(n_contact);
+}
+
+// resultant / mean contact force, with the conventions of unbalanced_force_ratio()
+double force_ratio(double resultant, double mean_contact) {
+  if (mean_contact <= 0.0) return resultant > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+  return resultant / mean_contact;
+}
+
+}  // namespace
+
+double unbalanced_force_ratio(const Model& model, const State& s) {
+  const std::size_t n = model.n_particles;
+  // Mean |resultant| over particles (serial sums: deterministic)
+  double sum_res = 0.0;
+  for (std::size_t p = 0; p < n; ++p) sum_res += s.force[p].norm();
+  return force_ratio(sum_res / static_cast<double>(n), mean_contact_force(s));
+}
+
+double max_unbalanced_force_ratio(const Model& model, const State& s) {
+  double max_res = 0.0;
+  for (std::size_t p = 0; p < model.n_particles; ++p) max_res = std::max(max_res, s.force[p].norm());
+  return force_ratio(max_res, mean_contact_force(s));
 }
 
 Energies energies(const Model& model, const State& s) {

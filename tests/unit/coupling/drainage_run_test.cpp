@@ -15,6 +15,7 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/core/drainage_run.hpp"
+#include "drilos/core/packing_input.hpp"
 #include "test_scene.hpp"
 
 namespace {
@@ -286,6 +287,78 @@ TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
   EXPECT_GT(checked, 0);
 }
 
+
+// Bonded aggregates under suction: no grain leaves the sample through its free top (with
+// fluid forces held constant, a grain losing its contacts between air and water was driven
+// out; PHYSICS §5 improved, see SimulationSettings::fluid_update_displacement).
+TEST_F(CoupledDrainage, NoGrainLeavesThroughTheFreeTop) {
+  const double r_max = *std::max_element(packing_->radius.begin(), packing_->radius.end());
+  for (std::size_t i = 0; i < packing_->size(); ++i)
+    EXPECT_LT(result_->final_position[i].z(), packing_->box_hi.z() + r_max) << "particle " << i;
+}
+
+// Equilibrium is declared only when both criteria hold: the mean unbalanced-force ratio and
+// the largest single-particle ratio (which sees a grain driven by a fluid force without
+// support, where the mean does not).
+TEST_F(CoupledDrainage, ConvergedStepsMeetBothEquilibriumCriteria) {
+  int converged = 0;
+  for (const auto& r : result_->steps) {
+    EXPECT_GE(r.max_force_ratio, r.unbalanced_ratio) << "pc " << r.pc;  // max ≥ mean
+    if (!r.converged) continue;
+    ++converged;
+    EXPECT_LT(r.unbalanced_ratio, settings_->equilibrium_tolerance) << "pc " << r.pc;
+    EXPECT_LT(r.max_force_ratio, settings_->equilibrium_max_force_ratio) << "pc " << r.pc;
+  }
+  EXPECT_GT(converged, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Fluid forces that follow the grains
+// ---------------------------------------------------------------------------------------
+
+// The case that used to blow up (tests/e2e/data/fcc_small.txt, unbonded, soft): after air
+// invades at 3 kPa, a grain between air and water pores is pulled towards water above it and
+// loses its contacts. With the fluid force held at its first value it kept accelerating out
+// through the free top until the DEM stopped on exploding motion (9.6 m/s, step 5672).
+// Forces re-evaluated as the grains move bring it to rest in the sample.
+SimulationSettings loose_grain_settings() {
+  SimulationSettings s;
+  s.drainage.pc_steps = {500.0, 1000.0, 3000.0, 6000.0};
+  s.equilibrium_max_steps = 3000;
+  s.bridges = false;
+  s.permeability = s.tortuosity = s.section = false;
+  s.materials[kMatrix].young_Pa = 1.0e6;
+  return s;
+}
+
+TEST(FluidForcesFollowGrains, LooseGrainsNoLongerBlowTheRunUp) {
+  const Packing p = load_packing(DRILOS_SOURCE_DIR "/tests/e2e/data/fcc_small.txt");
+  const SimulationSettings s = loose_grain_settings();
+  ASSERT_GT(s.fluid_update_displacement, 0.0);  // the default
+  RunResult r;
+  ASSERT_NO_THROW(r = run_drainage(p, s));
+  ASSERT_TRUE(r.completed);
+  // The lateral walls hold every grain (the top is free: see the fixture test for bonded
+  // grains, and README on trapped clusters that drag loose grains up)
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_GT(r.final_position[i][a], p.box_lo[a]) << "particle " << i;
+      EXPECT_LT(r.final_position[i][a], p.box_hi[a]) << "particle " << i;
+    }
+  std::int64_t updates = 0;
+  for (const auto& st : r.steps) updates += st.network_updates;
+  EXPECT_GT(updates, 0);  // the mechanism was exercised
+}
+
+TEST(FluidForcesFollowGrains, ZeroDisplacementKeepsTheForcesOfTheStep) {
+  const Packing p = load_packing(DRILOS_SOURCE_DIR "/tests/e2e/data/fcc_small.txt");
+  SimulationSettings s = loose_grain_settings();
+  s.drainage.pc_steps = {500.0, 1000.0};
+  s.equilibrium_max_steps = 1000;
+  s.fluid_update_displacement = 0.0;  // PHYSICS §5 / YADE: constant through the equilibration
+  const RunResult r = run_drainage(p, s);
+  for (const auto& st : r.steps) EXPECT_EQ(st.network_updates, 0) << "pc " << st.pc;
+}
 TEST_F(CoupledDrainage, TrappedWaterNeverDrains) { EXPECT_EQ(watch_->violations, 0); }
 
 TEST_F(CoupledDrainage, IsDeterministic) {

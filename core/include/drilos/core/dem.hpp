@@ -281,6 +281,11 @@ double critical_time_step(const Model& model, const State& state);
 // (walls included) [-]; 0 when nothing touches. Uses state.force from the last step.
 double unbalanced_force_ratio(const Model& model, const State& state);
 
+// Largest |resultant force| of one particle / mean |contact force| (as above) [-]: sees the
+// few grains that are not in equilibrium (a grain knocked loose and driven by a fluid force)
+// that the mean hides. 0 when nothing touches and nothing is loaded.
+double max_unbalanced_force_ratio(const Model& model, const State& state);
+
 struct Energies {
   // At the last force evaluation t; kinetic terms as ½ m v(t − dt/2)·v(t + dt/2), the
   // leapfrog energy (exactly conserved for linear forces, undamped)

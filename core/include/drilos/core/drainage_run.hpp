@@ -53,6 +53,17 @@ struct SimulationSettings {
   std::int64_t equilibrium_check_interval = 100;  // DEM steps between checks
   std::int64_t equilibrium_max_steps = 100'000;   // step cap per pressure step
   std::int64_t equilibrium_min_steps = 0;         // steps always taken first
+  // ... and no single particle may carry more than this |resultant| / mean contact force:
+  // a grain knocked loose and still driven by a fluid force is not in equilibrium, whatever
+  // the mean says (the mean criterion alone let such grains fly off). inf: no bound.
+  double equilibrium_max_force_ratio = 1.0;
+  // Fluid forces follow the grains (improves on PHYSICS §5 / YADE, which hold them constant
+  // through the equilibration): when, at an equilibrium check, a particle has moved more than
+  // this fraction of its radius since the pore network was built, the network is rebuilt
+  // from the current positions, phases are transferred, the invasion is re-run at the same
+  // pc and the fluid and bridge forces are re-evaluated, within the pressure step [-].
+  // 0: forces constant through the equilibration (the paper's scheme).
+  double fluid_update_displacement = 0.1;
   bool rigid = false;          // particles fixed: invasion only
   bool settle = true;          // equilibrate under gravity at pc = 0 before the first step (h0 after it)
   bool retriangulate = true;   // rebuild the pore network after each equilibration
@@ -64,6 +75,12 @@ struct SimulationSettings {
   DemSettings dem = coupled_dem_settings();
   // Observables (PHYSICS §6); the costly ones can be switched off
   int laser_points = 640;       // points of the virtual laser line [-]
+  // Parallel laser lines across the top, evenly spaced in y, their points averaged together
+  // [-]. 1 = the experiment's single line through the centre (PHYSICS §6). A small sample
+  // (a few aggregates across) has so few grains under one line that one grain moving
+  // under or out of it shifts the mean by ~1e-3 of the height; more lines sample the
+  // whole surface.
+  int laser_lines = 1;
   bool permeability = true;     // vertical permeability of the water-filled network
   bool tortuosity = true;       // geometric tortuosity, top → bottom
   bool section = true;          // inter-aggregate pore area on the mid-height section
@@ -108,6 +125,8 @@ struct StepRecord {
   std::int64_t equilibrium_steps = 0;  // DEM steps used
   bool converged = true;           // false: hit the step cap
   double unbalanced_ratio = 0.0;   // [-] at the end of the step
+  double max_force_ratio = 0.0;    // [-] largest particle resultant / mean contact force, at the end
+  std::int64_t network_updates = 0;  // pore networks rebuilt during the equilibration (forces re-evaluated)
   std::int64_t n_invaded = 0;      // pores drained at this step
   std::int64_t n_trapped_water = 0;  // trapped water pores after the step
   bool breakthrough = false;       // air reached the water reservoir side
