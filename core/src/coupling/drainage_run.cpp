@@ -305,6 +305,9 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
     const EquilibriumOutcome eq = equilibrate_sampled(model, state, s, ignored, packing.radius, nullptr);
     settle_steps = eq.steps;
     settle_converged = eq.converged;
+    if (!options.quiet)
+      std::fprintf(stderr, "settle (gravity, pc = 0): %lld DEM steps%s\n", static_cast<long long>(eq.steps),
+                   eq.converged ? "" : " (cap: not in equilibrium)");
   }
 
   // Pore network of the current positions (the saved phases belong to it)
