@@ -339,7 +339,8 @@ TEST(FluidForcesFollowGrains, LooseGrainsNoLongerBlowTheRunUp) {
   ASSERT_NO_THROW(r = run_drainage(p, s));
   ASSERT_TRUE(r.completed);
   // The lateral walls hold every grain (the top is free: see the fixture test for bonded
-  // grains, and README on trapped clusters that drag loose grains up)
+  // grains, and README § coupling on the top layers of this soft unbonded packing thrown
+  // off when it drains at once)
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int a = 0; a < 2; ++a) {
       EXPECT_GT(r.final_position[i][a], p.box_lo[a]) << "particle " << i;
