@@ -24,6 +24,10 @@ add_test(NAME simulate.error_unknown_key
   COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --config '${SIM_DATA}/typo.toml' --out '${SIM_OUT}/bad4'; echo rc=$?")
 set_tests_properties(simulate.error_unknown_key PROPERTIES
   PASS_REGULAR_EXPRESSION "error: .*typo.toml.*drainage.pc_stpe.*unknown key.*rc=1")
+add_test(NAME simulate.error_negative_fluid_update
+  COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --fluid-update -0.5 --out '${SIM_OUT}/bad5'; echo rc=$?; test ! -e '${SIM_OUT}/bad5/run.h5' && echo no-output")
+set_tests_properties(simulate.error_negative_fluid_update PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: .*fluid_update_displacement.*found -0.5.*rc=1.*no-output")
 
 # drilos-pack: the ci preset, determinism, and bad input (message, exit status, no output)
 foreach(case ok unknown_key mistyped bad_value no_preset)
