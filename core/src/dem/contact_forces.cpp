@@ -1,328 +1,708 @@
 // Stage 2 of a step: contact forces (JCFpm cohesive-frictional law, Scholtès & Donzé
-// 2012; PHYSICS.md §2), wall contacts, external forces and gravity.
+// 2012; PHYSICS.md §2), wall contacts, external forces and gravity; and the fused step
+// loop of steps() that runs stages 2 and 3 in one OpenMP parallel region per Verlet list.
 //
-// Pass 1 (particles i in parallel) evaluates each pair (i, j) of the Verlet list once,
-// stores the force on j and the torque on j in the contact, and sums the reactions on i in
-// registers. Pass 2 (particles p in parallel) adds the forces of the pairs where p is j, in
-// the fixed order of the transposed index, then external forces and gravity. No atomics,
-// and every sum runs in an order that does not depend on the number of threads.
+// Contact pass (blocks of kBlock particles in parallel): every listed pair (i, j) of the
+// block, taken in the flat contact order, is evaluated once; its force on j, torque on j
+// and torque on i go into the contact. Contacts in the common state (touching, no break,
+// no contact start or end, no sliding) go 4 at a time through an AVX2 path; every other
+// contact, and the < 4 left at the end of a block, through the scalar law. Which path a
+// contact takes depends only on its own state and on the block layout, never on the
+// thread count, so results are identical on any number of threads.
+// Particle pass (blocks in parallel): each particle sums its row by i (reactions) and the
+// pairs where it is j (transposed index), in that fixed order, adds walls, external forces
+// and gravity; in steps() it is then advanced by the leapfrog at once. No atomics.
 //
 // Sign conventions: n = (x_j − x_i) / |x_j − x_i|; penetration δ = R_i + R_j − |x_j − x_i|;
 // D = δ − δ0 (δ0 the rest penetration: the initial one for bonds, YADE's initD); the
 // normal force on j is Fn n with Fn = kn D (compression > 0: j pushed away from i); the
-// shear force on j is Fs.
+// shear force on j is Fs. A contact that carries no force (not touching) has zero force
+// and torques stored.
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "dem/dem_internal.hpp"
 
+#if defined(__AVX2__) && defined(__FMA__) && defined(__GNUC__)
+#define DRILOS_DEM_SIMD 1
+#include <immintrin.h>
+#endif
+
 namespace drilos::core {
+namespace detail {
 namespace {
+
+// Per-block partials in State::scratch_block (doubles, kStride per block):
+// [w * 4 + 0..3] wall w force, stiffness, energy, count; then the slots below
+constexpr std::size_t kStride = 32;
+constexpr std::size_t kSlotBreaks = 24;     // bonds broken in the block's contacts
+constexpr std::size_t kSlotMoved = 25;      // 1: a particle moved > skin / 2 since the rebuild
+constexpr std::size_t kSlotBadForce = 26;   // lowest particle with a non-finite force, −1 none
+constexpr std::size_t kSlotBadMotion = 27;  // lowest particle with runaway motion, −1 none
 
 struct ActiveWall {
   int index, axis;
-  double inward, position;
+  double inward;
 };
 
-}  // namespace
-
-void contact_forces(const Model& model, State& s) {
-  using namespace detail;
-  const std::size_t n = model.n_particles;
-  const std::size_t nb = n_blocks(n);
-  const int nt = thread_count(model);
-  const double dt = s.dt_s;
-  Contacts& c = s.contacts;
-  const std::size_t nm = model.materials.size();
-
-  // Per-step constants: the active walls
+// Raw views of everything a step touches (restrict: the arrays never overlap)
+struct Kernel {
+  const Model* model;
+  std::size_t n, nb, nm;
+  double dt;
+  bool rebond;
+  // Packed particles: 4 doubles each, 32-byte aligned (x, y, z, R), (v, 0), (ω, 0)
+  double* __restrict pk_x;
+  double* __restrict pk_v;
+  double* __restrict pk_w;
+  // Particles
+  Vec3* __restrict x;
+  Vec3* __restrict v;
+  Vec3* __restrict omega;
+  Vec3* __restrict force;
+  Vec3* __restrict torque;
+  const Vec3* __restrict x_ref;
+  const Vec3* __restrict external;
+  const double* __restrict radius;
+  const double* __restrict mass;
+  const double* __restrict inv_mass;
+  const double* __restrict inv_inertia;
+  const std::int32_t* __restrict material;
+  // Contacts
+  const std::int32_t* __restrict offset;
+  const std::int32_t* __restrict ci;
+  const std::int32_t* __restrict cj;
+  const std::int32_t* __restrict cbond;
+  const std::int32_t* __restrict by_j_offset;
+  const std::int32_t* __restrict by_j;
+  std::uint8_t* __restrict flags;
+  Vec3* __restrict shear;
+  double* __restrict rest;
+  const double* __restrict kn;
+  const double* __restrict ks;
+  double* __restrict fn_out;
+  Vec3* __restrict f_out;
+  Vec3* __restrict tj_out;
+  Vec3* __restrict ti_out;
+  // Materials and bonds
+  const double* tan_fric;
+  const double* tan_res;
+  const double* bond_fn_max;
+  const double* bond_fs_coh;
+  std::uint8_t* bond_broken;
+  double* bond_rest;
+  // Walls, body forces, integration
+  const Wall* wall_state;
   ActiveWall walls[6];
-  int n_walls = 0;
+  int n_walls;
+  Vec3 g;
+  bool has_gravity;
+  Leapfrog lf;
+  double max_ratio2;
+  double half_skin2;
+  double* blk;
+};
+
+double* aligned32(std::vector<double>& buf, std::size_t n_doubles) {
+  if (buf.size() < n_doubles + 4) buf.assign(n_doubles + 4, 0.0);
+  const auto addr = reinterpret_cast<std::uintptr_t>(buf.data());
+  return buf.data() + ((32 - addr % 32) % 32) / sizeof(double);
+}
+
+Kernel make_kernel(const Model& model, State& s) {
+  Kernel K{};
+  Contacts& c = s.contacts;
+  K.model = &model;
+  K.n = model.n_particles;
+  K.nb = n_blocks(K.n);
+  K.nm = model.materials.size();
+  K.dt = s.dt_s;
+  K.rebond = model.settings.rebond;
+  double* pk = aligned32(s.scratch_pack, 12 * K.n);
+  K.pk_x = pk;
+  K.pk_v = pk + 4 * K.n;
+  K.pk_w = pk + 8 * K.n;
+  K.x = s.position.data();
+  K.v = s.velocity.data();
+  K.omega = s.angular_velocity.data();
+  K.force = s.force.data();
+  K.torque = s.torque.data();
+  K.x_ref = s.reference_position.data();
+  K.external = s.external_force.data();
+  K.radius = model.radius.data();
+  K.mass = model.mass.data();
+  K.inv_mass = model.inv_mass.data();
+  K.inv_inertia = model.inv_inertia.data();
+  K.material = model.material.data();
+  K.offset = c.offset.data();
+  K.ci = c.i.data();
+  K.cj = c.j.data();
+  K.cbond = c.bond.data();
+  K.by_j_offset = c.by_j_offset.data();
+  K.by_j = c.by_j_contact.data();
+  K.flags = c.flags.data();
+  K.shear = c.shear_force.data();
+  K.rest = c.rest_penetration.data();
+  K.kn = c.kn.data();
+  K.ks = c.ks.data();
+  if (c.torque_i.size() != c.size()) c.torque_i.assign(c.size(), Vec3::Zero());
+  K.fn_out = c.normal_force.data();
+  K.f_out = c.force.data();
+  K.tj_out = c.torque_j.data();
+  K.ti_out = c.torque_i.data();
+  K.tan_fric = model.pair_tan_friction.data();
+  K.tan_res = model.pair_tan_residual.data();
+  K.bond_fn_max = model.bond_tensile_force.data();
+  K.bond_fs_coh = model.bond_cohesion_force.data();
+  K.bond_broken = s.bond_broken.data();
+  K.bond_rest = s.bond_rest_penetration.data();
+  K.wall_state = s.walls.data();
+  K.n_walls = 0;
   for (int w = 0; w < 6; ++w)
     if (s.walls[static_cast<std::size_t>(w)].mode != WallMode::kOff)
-      walls[n_walls++] = {w, wall_axis(w), wall_inward(w), s.walls[static_cast<std::size_t>(w)].position_m};
+      K.walls[K.n_walls++] = {w, wall_axis(w), wall_inward(w)};
+  K.g = model.settings.gravity_m_s2 / model.settings.density_scaling;  // weight from the true mass
+  K.has_gravity = !model.settings.gravity_m_s2.isZero();
+  K.lf = Leapfrog{K.dt, 0.5 * K.dt, model.settings.local_damping};
+  K.max_ratio2 = model.settings.max_step_displacement_ratio * model.settings.max_step_displacement_ratio;
+  const double half_skin = 0.5 * model.verlet_skin;
+  K.half_skin2 = half_skin * half_skin;
+  if (s.scratch_block.size() < K.nb * kStride) s.scratch_block.assign(K.nb * kStride, 0.0);
+  K.blk = s.scratch_block.data();
+  return K;
+}
 
-  // Raw views of the hot arrays
-  // (restrict: the arrays never overlap; lets the compiler keep loads ahead of the byte
-  // stores to the flags)
-  const Vec3* __restrict x = s.position.data();
-  const Vec3* __restrict v = s.velocity.data();
-  const Vec3* __restrict omega = s.angular_velocity.data();
-  Vec3* __restrict force = s.force.data();
-  Vec3* __restrict torque = s.torque.data();
-  const double* __restrict radius = model.radius.data();
-  const std::int32_t* __restrict material = model.material.data();
-  const std::int32_t* __restrict offset = c.offset.data();
-  const std::int32_t* __restrict cj = c.j.data();
-  const std::int32_t* __restrict cbond = c.bond.data();
-  std::uint8_t* __restrict flags = c.flags.data();
-  Vec3* __restrict shear = c.shear_force.data();
-  double* __restrict rest = c.rest_penetration.data();
-  const double* __restrict kn = c.kn.data();
-  const double* __restrict ks = c.ks.data();
-  double* __restrict fn_out = c.normal_force.data();
-  Vec3* __restrict f_out = c.force.data();
-  Vec3* __restrict t_out = c.torque_j.data();
-  const double* tan_fric = model.pair_tan_friction.data();
-  const double* tan_res = model.pair_tan_residual.data();
-  const double* bond_fn_max = model.bond_tensile_force.data();
-  const double* bond_fs_coh = model.bond_cohesion_force.data();
-  std::uint8_t* bond_broken = s.bond_broken.data();
-  double* bond_rest = s.bond_rest_penetration.data();
-  const bool rebond = model.settings.rebond;
-  // Per-block partials: [w * 4 + 0..3] wall force, stiffness, energy, count; [24] breaks
-  constexpr std::size_t kStride = 32;
-  double* blk = s.scratch_block.data();
+inline std::size_t block_end(const Kernel& K, std::size_t b) { return std::min(K.n, (b + 1) * kBlock); }
 
-  // Pass 1: pairs (i, j) by i, reactions on i, walls
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (std::size_t b = 0; b < nb; ++b) {
-    double* part = blk + b * kStride;
-    std::fill(part, part + kStride, 0.0);
-    const std::size_t p_end = std::min(n, (b + 1) * kBlock);
-    for (std::size_t i = b * kBlock; i < p_end; ++i) {
-      const Vec3 xi = x[i], vi = v[i], wi = omega[i];
-      const double ri = radius[i];
-      const std::size_t row = static_cast<std::size_t>(material[i]) * nm;
-      double fix = 0.0, fiy = 0.0, fiz = 0.0, tix = 0.0, tiy = 0.0, tiz = 0.0;
-      const double xix = xi.x(), xiy = xi.y(), xiz = xi.z();
-      const double vix = vi.x(), viy = vi.y(), viz = vi.z();
-      const double wix = wi.x(), wiy = wi.y(), wiz = wi.z();
-      const std::int32_t k_end = offset[i + 1];
-      for (std::int32_t kk = offset[i]; kk < k_end; ++kk) {
+// Copies the particles of block b into the packed arrays.
+void pack_block(const Kernel& K, std::size_t b) {
+  for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
+    double* px = K.pk_x + 4 * p;
+    double* pv = K.pk_v + 4 * p;
+    double* pw = K.pk_w + 4 * p;
+    for (int a = 0; a < 3; ++a) px[a] = K.x[p][a], pv[a] = K.v[p][a], pw[a] = K.omega[p][a];
+    px[3] = K.radius[p];
+    pv[3] = pw[3] = 0.0;
+  }
+}
+
+// Contact k carries no force: zero outputs.
+inline void zero_outputs(const Kernel& K, std::size_t k) {
+  K.f_out[k] = Vec3::Zero();
+  K.tj_out[k] = Vec3::Zero();
+  K.ti_out[k] = Vec3::Zero();
+  K.fn_out[k] = 0.0;
+}
+
+// The JCFpm law for contact k, every case (breaks, contact start and end, sliding,
+// re-bonding). part[kSlotBreaks] counts the breaks.
+void scalar_contact(const Kernel& K, std::size_t k, double* part) {
+  const auto i = static_cast<std::size_t>(K.ci[k]);
+  const auto j = static_cast<std::size_t>(K.cj[k]);
+  const double* xi = K.pk_x + 4 * i;
+  const double* xj = K.pk_x + 4 * j;
+  const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+  const double dist2 = dx * dx + dy * dy + dz * dz;
+  const double ri = xi[3], rj = xj[3];
+  const double rsum = ri + rj;
+  std::uint8_t fl = K.flags[k];
+  // Plain pair apart: no contact (a contact that just ended forgets its history)
+  if (!(fl & (kBonded | kBrokenBond)) && dist2 >= rsum * rsum) {
+    if (fl & kTouching) {
+      K.flags[k] = static_cast<std::uint8_t>(fl & ~kTouching);
+      K.shear[k] = Vec3::Zero();
+      K.rest[k] = 0.0;
+    }
+    zero_outputs(K, k);
+    return;
+  }
+  // Geometry: unit normal i → j, penetration δ, D = δ − δ0
+  const double dist = std::sqrt(dist2);
+  const double inv = 1.0 / dist;
+  const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+  const double pen = rsum - dist;
+  const double d_rest = K.rest[k];
+  const double big_d = pen - d_rest;
+  const std::int32_t bond = K.cbond[k];
+  // Re-bonding (optional): a broken bond whose spheres touch again, same strength
+  if (K.rebond && !(fl & (kBonded | kBrokenBond)) && bond >= 0 && big_d > 0.0) {
+    fl = static_cast<std::uint8_t>(kBonded | (fl & kTouching));
+    K.bond_broken[bond] = 0;
+    K.bond_rest[bond] = d_rest;
+  }
+  bool bonded = fl & kBonded;
+  const double fn = K.kn[k] * big_d;  // Fn = kn D, compression > 0
+  // Tensile break: −Fn > Fn,max = σt A (JCFpm)
+  if (bonded && -fn > K.bond_fn_max[bond]) {
+    bonded = false;
+    K.bond_broken[bond] = 1;
+    fl = static_cast<std::uint8_t>((fl & ~kBonded) | kJustBrokeTensile);
+    part[kSlotBreaks] += 1.0;
+  }
+  // Not bonded and D < 0: no contact; the rest state relaxes to the current overlap
+  // (≥ 0) so that a later contact starts without a force jump
+  if (!bonded && big_d < 0.0) {
+    K.flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
+    K.shear[k] = Vec3::Zero();
+    K.rest[k] = pen > 0.0 ? pen : 0.0;
+    zero_outputs(K, k);
+    return;
+  }
+  const double* wi = K.pk_w + 4 * i;
+  const double* wj = K.pk_w + 4 * j;
+  // Shear force: the previous force carried into the new tangent plane (its normal
+  // component Fs·n removed, its magnitude kept: scale 1/√(1 − ε), ε = (Fs·n)²/|Fs|², ≈ 1 + ε/2
+  // for the O(θ²) values of one step), turned by the mean spin about n
+  double fsx = 0.0, fsy = 0.0, fsz = 0.0;
+  if (fl & kTouching) {
+    fsx = K.shear[k].x(), fsy = K.shear[k].y(), fsz = K.shear[k].z();
+    const double mag2 = fsx * fsx + fsy * fsy + fsz * fsz;
+    if (mag2 > 0.0) {
+      const double fs_n = fsx * nx + fsy * ny + fsz * nz;
+      const double eps = fs_n * fs_n / mag2;
+      const double scale = eps < 1e-6 ? 1.0 + 0.5 * eps : (eps < 1.0 ? 1.0 / std::sqrt(1.0 - eps) : 0.0);
+      fsx = (fsx - fs_n * nx) * scale;
+      fsy = (fsy - fs_n * ny) * scale;
+      fsz = (fsz - fs_n * nz) * scale;
+      const double th = 0.5 * K.dt * (nx * (wi[0] + wj[0]) + ny * (wi[1] + wj[1]) + nz * (wi[2] + wj[2]));
+      const double cx = ny * fsz - nz * fsy, cy = nz * fsx - nx * fsz, cz = nx * fsy - ny * fsx;
+      fsx += th * cx;
+      fsy += th * cy;
+      fsz += th * cz;
+    }
+  }
+  // Increment −ks vt dt, vt the tangential velocity of j relative to i at the contact
+  // point: v_rel = (v_j − v_i) − (a_i ω_i + a_j ω_j) × n, arms a = R − δ/2 (the same
+  // arms as the torques: energy and angular momentum are conserved)
+  const double arm_i = ri - 0.5 * pen, arm_j = rj - 0.5 * pen;
+  const double* vi = K.pk_v + 4 * i;
+  const double* vj = K.pk_v + 4 * j;
+  const double ox = arm_i * wi[0] + arm_j * wj[0], oy = arm_i * wi[1] + arm_j * wj[1],
+               oz = arm_i * wi[2] + arm_j * wj[2];
+  const double vrx = vj[0] - vi[0] - (oy * nz - oz * ny);
+  const double vry = vj[1] - vi[1] - (oz * nx - ox * nz);
+  const double vrz = vj[2] - vi[2] - (ox * ny - oy * nx);
+  const double vn = vrx * nx + vry * ny + vrz * nz;
+  const double ksdt = K.ks[k] * K.dt;
+  fsx -= ksdt * (vrx - vn * nx);
+  fsy -= ksdt * (vry - vn * ny);
+  fsz -= ksdt * (vrz - vn * nz);
+  // Mohr–Coulomb: |Fs| ≤ c A + Fn tan φ (bond), Fn tan φ (frictional)
+  const std::size_t pair = static_cast<std::size_t>(K.material[i]) * K.nm + static_cast<std::size_t>(K.material[j]);
+  const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
+  if (bonded) {
+    const double fs_max = K.bond_fs_coh[bond] + fn * K.tan_fric[pair];
+    if (fs_max < 0.0 || fs2 > fs_max * fs_max) {
+      // Shear break: a cohesionless frictional contact with residual friction
+      bonded = false;
+      K.bond_broken[bond] = 1;
+      fl = static_cast<std::uint8_t>((fl & ~kBonded) | kBrokenBond | kJustBrokeShear);
+      part[kSlotBreaks] += 1.0;
+      if (big_d < 0.0) {
+        K.flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
+        K.shear[k] = Vec3::Zero();
+        K.rest[k] = pen > 0.0 ? pen : 0.0;
+        zero_outputs(K, k);
+        return;
+      }
+    }
+  }
+  if (!bonded) {
+    const double fs_max = fn * ((fl & kBrokenBond) ? K.tan_res[pair] : K.tan_fric[pair]);
+    if (fs2 > fs_max * fs_max) {  // sliding
+      const double slide = fs_max / std::sqrt(fs2);
+      fsx *= slide;
+      fsy *= slide;
+      fsz *= slide;
+    }
+  }
+  // Force on j, reaction on i; torques a n × (−F) on both (YADE JCFpm)
+  const double fx = fn * nx + fsx, fy = fn * ny + fsy, fz = fn * nz + fsz;
+  const double tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
+  K.f_out[k] = Vec3(fx, fy, fz);
+  K.tj_out[k] = Vec3(-arm_j * tqx, -arm_j * tqy, -arm_j * tqz);
+  K.ti_out[k] = Vec3(-arm_i * tqx, -arm_i * tqy, -arm_i * tqz);
+  K.fn_out[k] = fn;
+  K.shear[k] = Vec3(fsx, fsy, fsz);
+  K.flags[k] = static_cast<std::uint8_t>(fl | kTouching);
+}
+
+#ifdef DRILOS_DEM_SIMD
+// ---- AVX2 path: 4 contacts per call, GCC vector arithmetic on __m256d -------------------
+using D4 = __m256d;
+using M4 = decltype(D4{} < D4{});  // lane masks (all bits set / clear)
+
+inline D4 bc(double a) { return _mm256_set1_pd(a); }
+inline D4 vsqrt(D4 a) { return _mm256_sqrt_pd(a); }
+
+// 4×4 transpose of rows a, b, c, d.
+inline void transpose4(D4& a, D4& b, D4& c, D4& d) {
+  const D4 t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+  const D4 t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+  a = _mm256_permute2f128_pd(t0, t2, 0x20);
+  b = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c = _mm256_permute2f128_pd(t0, t2, 0x31);
+  d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// Components of the packed records (4 doubles, aligned) of particles idx[0..3].
+inline void load_records(const double* base, const std::int32_t* idx, D4& a, D4& b, D4& c, D4& d) {
+  a = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[0]));
+  b = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[1]));
+  c = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[2]));
+  d = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[3]));
+  transpose4(a, b, c, d);
+}
+
+// Components of 4 consecutive Vec3 (12 doubles, no read outside them).
+inline void load_vec3x4(const Vec3* p, D4& x, D4& y, D4& z) {
+  const double* s = p->data();
+  D4 r0 = _mm256_loadu_pd(s);                                        // x0 y0 z0 x1
+  D4 r1 = _mm256_loadu_pd(s + 3);                                    // x1 y1 z1 x2
+  D4 r2 = _mm256_loadu_pd(s + 6);                                    // x2 y2 z2 x3
+  D4 r3 = _mm256_permute4x64_pd(_mm256_loadu_pd(s + 8), 0x39);      // x3 y3 z3 z2
+  transpose4(r0, r1, r2, r3);
+  x = r0, y = r1, z = r2;
+}
+
+// Stores 4 consecutive Vec3 from their components (12 doubles, no write outside them).
+inline void store_vec3x4(Vec3* p, D4 x, D4 y, D4 z) {
+  double* s = p->data();
+  D4 t0 = x, t1 = y, t2 = z, t3 = z;
+  transpose4(t0, t1, t2, t3);  // t_l = (x_l, y_l, z_l, z_l)
+  const D4 r0 = _mm256_blend_pd(t0, _mm256_permute4x64_pd(t1, 0x00), 0x8);  // x0 y0 z0 x1
+  const D4 r1 = _mm256_blend_pd(_mm256_permute4x64_pd(t1, 0x09), _mm256_permute4x64_pd(t2, 0x40), 0xC);  // y1 z1 x2 y2
+  const D4 r2 = _mm256_blend_pd(_mm256_permute4x64_pd(t2, 0x02), _mm256_permute4x64_pd(t3, 0x90), 0xE);  // z2 x3 y3 z3
+  _mm256_storeu_pd(s, r0);
+  _mm256_storeu_pd(s + 4, r1);
+  _mm256_storeu_pd(s + 8, r2);
+}
+
+// Contacts k0..k0+3 (same law as scalar_contact, in the common state); the lanes not in
+// the common state are then redone by scalar_contact from their unchanged history.
+void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
+  const std::int32_t* ii = K.ci + k0;
+  const std::int32_t* jj = K.cj + k0;
+  const D4 zero = bc(0.0), one = bc(1.0), half = bc(0.5);
+  D4 xi, yi, zi, ri, xj, yj, zj, rj, pad;
+  load_records(K.pk_x, ii, xi, yi, zi, ri);
+  load_records(K.pk_x, jj, xj, yj, zj, rj);
+  // Geometry: unit normal i → j, penetration δ, D = δ − δ0, Fn = kn D
+  const D4 dx = xj - xi, dy = yj - yi, dz = zj - zi;
+  const D4 dist2 = dx * dx + dy * dy + dz * dz;
+  const D4 rsum = ri + rj;
+  const D4 dist = vsqrt(dist2);
+  const D4 inv = one / dist;
+  const D4 nx = dx * inv, ny = dy * inv, nz = dz * inv;
+  const D4 pen = rsum - dist;
+  const D4 big_d = pen - _mm256_loadu_pd(K.rest + k0);
+  const D4 fn = _mm256_loadu_pd(K.kn + k0) * big_d;
+  // Shear history carried into the new tangent plane, magnitude kept, turned by the mean spin
+  D4 wxi, wyi, wzi, wxj, wyj, wzj;
+  load_records(K.pk_w, ii, wxi, wyi, wzi, pad);
+  load_records(K.pk_w, jj, wxj, wyj, wzj, pad);
+  D4 sx0, sy0, sz0;
+  load_vec3x4(K.shear + k0, sx0, sy0, sz0);
+  const D4 mag2 = sx0 * sx0 + sy0 * sy0 + sz0 * sz0;
+  const D4 fs_n = sx0 * nx + sy0 * ny + sz0 * nz;
+  const D4 eps = mag2 > zero ? fs_n * fs_n / mag2 : zero;  // |Fs| = 0: nothing to turn
+  const D4 scale = eps < bc(1e-6) ? one + half * eps : (eps < one ? one / vsqrt(one - eps) : zero);
+  D4 fsx = (sx0 - fs_n * nx) * scale, fsy = (sy0 - fs_n * ny) * scale, fsz = (sz0 - fs_n * nz) * scale;
+  const D4 th = bc(0.5 * K.dt) * (nx * (wxi + wxj) + ny * (wyi + wyj) + nz * (wzi + wzj));
+  const D4 cx = ny * fsz - nz * fsy, cy = nz * fsx - nx * fsz, cz = nx * fsy - ny * fsx;
+  fsx += th * cx;
+  fsy += th * cy;
+  fsz += th * cz;
+  // Increment −ks vt dt (relative velocity at the contact point, arms R − δ/2)
+  D4 vxi, vyi, vzi, vxj, vyj, vzj;
+  load_records(K.pk_v, ii, vxi, vyi, vzi, pad);
+  load_records(K.pk_v, jj, vxj, vyj, vzj, pad);
+  const D4 arm_i = ri - half * pen, arm_j = rj - half * pen;
+  const D4 ox = arm_i * wxi + arm_j * wxj, oy = arm_i * wyi + arm_j * wyj, oz = arm_i * wzi + arm_j * wzj;
+  const D4 vrx = vxj - vxi - (oy * nz - oz * ny);
+  const D4 vry = vyj - vyi - (oz * nx - ox * nz);
+  const D4 vrz = vzj - vzi - (ox * ny - oy * nx);
+  const D4 vn = vrx * nx + vry * ny + vrz * nz;
+  const D4 ksdt = _mm256_loadu_pd(K.ks + k0) * bc(K.dt);
+  fsx -= ksdt * (vrx - vn * nx);
+  fsy -= ksdt * (vry - vn * ny);
+  fsz -= ksdt * (vrz - vn * nz);
+  const D4 fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
+  // State of the 4 contacts, strengths and friction
+  const std::uint8_t* fb = K.flags + k0;
+  const std::int32_t* bd = K.cbond + k0;
+  const M4 fl = {fb[0], fb[1], fb[2], fb[3]};
+  const M4 bond = {bd[0], bd[1], bd[2], bd[3]};
+  const M4 none{};  // all clear
+  const M4 touching = (fl & static_cast<long>(kTouching)) != none;
+  const M4 bonded = (fl & static_cast<long>(kBonded)) != none;
+  const M4 broken = (fl & static_cast<long>(kBrokenBond)) != none;
+  D4 tan_f, tan_r;
+  if (K.nm == 1) {
+    tan_f = bc(K.tan_fric[0]);
+    tan_r = bc(K.tan_res[0]);
+  } else {
+    double tf[4], tr[4];
+    for (int l = 0; l < 4; ++l) {
+      const std::size_t pair = static_cast<std::size_t>(K.material[ii[l]]) * K.nm +
+                               static_cast<std::size_t>(K.material[jj[l]]);
+      tf[l] = K.tan_fric[pair];
+      tr[l] = K.tan_res[pair];
+    }
+    tan_f = _mm256_loadu_pd(tf);
+    tan_r = _mm256_loadu_pd(tr);
+  }
+  const __m128i bidx = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bd));
+  const D4 bmask = std::bit_cast<D4>(bonded);
+  const D4 fn_max = _mm256_mask_i32gather_pd(zero, K.bond_fn_max, bidx, bmask, 8);
+  const D4 fs_coh = _mm256_mask_i32gather_pd(zero, K.bond_fs_coh, bidx, bmask, 8);
+  // Left to the scalar law: not touching (start, apart pair), tensile or shear break,
+  // D < 0 without a bond (end), sliding, re-bonding
+  const D4 fs_max_b = fs_coh + fn * tan_f;
+  const D4 fs_max_u = fn * (broken ? tan_r : tan_f);
+  M4 rare = ~touching | (bonded & ((-fn > fn_max) | (fs_max_b < zero) | (fs2 > fs_max_b * fs_max_b))) |
+            (~bonded & ((big_d < zero) | (fs2 > fs_max_u * fs_max_u))) |
+            (~bonded & ~broken & (dist2 >= rsum * rsum));
+  if (K.rebond) rare |= ~bonded & ~broken & (bond >= none) & (big_d > zero);
+  // Force on j, torques a n × (−F) on j and on i
+  const D4 tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
+  store_vec3x4(K.f_out + k0, fn * nx + fsx, fn * ny + fsy, fn * nz + fsz);
+  store_vec3x4(K.tj_out + k0, -(arm_j * tqx), -(arm_j * tqy), -(arm_j * tqz));
+  store_vec3x4(K.ti_out + k0, -(arm_i * tqx), -(arm_i * tqy), -(arm_i * tqz));
+  _mm256_storeu_pd(K.fn_out + k0, fn);
+  store_vec3x4(K.shear + k0, rare ? sx0 : fsx, rare ? sy0 : fsy, rare ? sz0 : fsz);
+  // (flags and rest state of the common state do not change)
+  unsigned bits = static_cast<unsigned>(_mm256_movemask_pd(std::bit_cast<D4>(rare)));
+  while (bits != 0) {
+    scalar_contact(K, k0 + static_cast<std::size_t>(std::countr_zero(bits)), part);
+    bits &= bits - 1;
+  }
+}
+#endif
+
+// The contacts of the particles of block b, in contact order.
+void contact_block(const Kernel& K, std::size_t b, double* part) {
+  part[kSlotBreaks] = 0.0;
+  std::size_t k = static_cast<std::size_t>(K.offset[b * kBlock]);
+  const auto k_end = static_cast<std::size_t>(K.offset[block_end(K, b)]);
+#ifdef DRILOS_DEM_SIMD
+  for (; k + 4 <= k_end; k += 4) contact_chunk(K, k, part);
+#endif
+  for (; k < k_end; ++k) scalar_contact(K, k, part);
+}
+
+// Resultants of the particles of block b: reactions of their pairs by i, walls, pairs by j,
+// external forces, gravity; health check; with `advance`, the leapfrog step, the packed
+// copy and the neighbour-list displacement test.
+void particle_block(const Kernel& K, std::size_t b, double* part, bool advance) {
+  std::fill(part, part + 24, 0.0);
+  double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
+  for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
+    Vec3 fp = Vec3::Zero(), tp = Vec3::Zero();
+    for (std::int32_t kk = K.offset[p]; kk < K.offset[p + 1]; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      fp -= K.f_out[k];
+      tp += K.ti_out[k];
+    }
+    // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
+    const double r = K.radius[p];
+    for (int q = 0; q < K.n_walls; ++q) {
+      const ActiveWall& w = K.walls[q];
+      const double pen = r - w.inward * (K.x[p][w.axis] - K.wall_state[w.index].position_m);
+      if (pen <= 0.0) continue;
+      const double kw = wall_stiffness(*K.model, p);
+      const double fw = kw * pen;
+      fp[w.axis] += w.inward * fw;
+      double* pw = part + static_cast<std::size_t>(w.index) * 4;
+      pw[0] += fw;
+      pw[1] += kw;
+      pw[2] += 0.5 * kw * pen * pen;
+      pw[3] += 1.0;
+    }
+    for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
+      const auto k = static_cast<std::size_t>(K.by_j[q]);
+      fp += K.f_out[k];
+      tp += K.tj_out[k];
+    }
+    fp += K.external[p];
+    if (K.has_gravity) fp += K.mass[p] * K.g;
+    K.force[p] = fp;
+    K.torque[p] = tp;
+    if (!(std::isfinite(fp.squaredNorm()) && std::isfinite(tp.squaredNorm()))) {
+      if (bad_force < 0.0) bad_force = static_cast<double>(p);
+      continue;
+    }
+    if (!advance) continue;
+    if (!leapfrog_particle(K.lf, fp, tp, K.inv_mass[p], K.inv_inertia[p], K.max_ratio2 * r * r, K.x[p], K.v[p],
+                           K.omega[p]) &&
+        bad_motion < 0.0)
+      bad_motion = static_cast<double>(p);
+    double* px = K.pk_x + 4 * p;
+    double* pv = K.pk_v + 4 * p;
+    double* pw = K.pk_w + 4 * p;
+    for (int a = 0; a < 3; ++a) px[a] = K.x[p][a], pv[a] = K.v[p][a], pw[a] = K.omega[p][a];
+    if ((K.x[p] - K.x_ref[p]).squaredNorm() > K.half_skin2) moved = 1.0;
+  }
+  part[kSlotMoved] = moved;
+  part[kSlotBadForce] = bad_force;
+  part[kSlotBadMotion] = bad_motion;
+}
+
+// Lowest particle flagged in `slot` over the blocks, −1 none.
+std::int64_t lowest_flagged(const Kernel& K, std::size_t slot) {
+  for (std::size_t b = 0; b < K.nb; ++b)
+    if (K.blk[b * kStride + slot] >= 0.0) return static_cast<std::int64_t>(K.blk[b * kStride + slot]);
+  return -1;
+}
+
+bool any_block(const Kernel& K, std::size_t slot) {
+  for (std::size_t b = 0; b < K.nb; ++b)
+    if (K.blk[b * kStride + slot] > 0.0) return true;
+  return false;
+}
+
+// Crack records of the bonds broken in this step, in contact order (positions of the step).
+void record_cracks(const Model& model, State& s, const Kernel& K) {
+  for (std::size_t b = 0; b < K.nb; ++b) {
+    if (K.blk[b * kStride + kSlotBreaks] == 0.0) continue;
+    for (std::size_t i = b * kBlock; i < block_end(K, b); ++i)
+      for (std::int32_t kk = K.offset[i]; kk < K.offset[i + 1]; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
-        const auto j = static_cast<std::size_t>(cj[k]);
-        const double* xj = x[j].data();
-        const double dx = xj[0] - xix, dy = xj[1] - xiy, dz = xj[2] - xiz;
-        const double dist2 = dx * dx + dy * dy + dz * dz;
-        const double rj = radius[j];
-        const double rsum = ri + rj;
-        std::uint8_t fl = flags[k];
-        // Plain pair apart: no contact (a contact that just ended forgets its history)
-        if (!(fl & (kBonded | kBrokenBond)) && dist2 >= rsum * rsum) {
-          if (fl & kTouching) {
-            flags[k] = static_cast<std::uint8_t>(fl & ~kTouching);
-            shear[k] = Vec3::Zero();
-            rest[k] = 0.0;
-          }
-          continue;
-        }
-        // Geometry: unit normal i → j, penetration δ, D = δ − δ0
-        const double dist = std::sqrt(dist2);
-        const double inv = 1.0 / dist;
-        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double pen = rsum - dist;
-        const double d_rest = rest[k];
-        const double big_d = pen - d_rest;
-        const std::int32_t bond = cbond[k];
-        // Re-bonding (optional): a broken bond whose spheres touch again, same strength
-        if (rebond && !(fl & (kBonded | kBrokenBond)) && bond >= 0 && big_d > 0.0) {
-          fl = static_cast<std::uint8_t>(kBonded | (fl & kTouching));
-          bond_broken[bond] = 0;
-          bond_rest[bond] = d_rest;
-        }
-        bool bonded = fl & kBonded;
-        const double fn = kn[k] * big_d;  // Fn = kn D, compression > 0
-        // Tensile break: −Fn > Fn,max = σt A (JCFpm)
-        if (bonded && -fn > bond_fn_max[bond]) {
-          bonded = false;
-          bond_broken[bond] = 1;
-          fl = static_cast<std::uint8_t>((fl & ~kBonded) | kJustBrokeTensile);
-          part[24] += 1.0;
-        }
-        // Not bonded and D < 0: no contact; the rest state relaxes to the current overlap
-        // (≥ 0) so that a later contact starts without a force jump
-        if (!bonded && big_d < 0.0) {
-          flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
-          shear[k] = Vec3::Zero();
-          rest[k] = pen > 0.0 ? pen : 0.0;
-          continue;
-        }
-        const double* wj = omega[j].data();
-        // Shear force: the previous force carried into the new tangent plane (its normal
-        // component Fs·n removed, its magnitude kept: scale 1/√(1 − ε), ε = (Fs·n)²/|Fs|², ≈ 1 + ε/2
-        // for the O(θ²) values of one step), turned by the mean spin about n
-        double fsx = 0.0, fsy = 0.0, fsz = 0.0;
-        if (fl & kTouching) {
-          fsx = shear[k].x(), fsy = shear[k].y(), fsz = shear[k].z();
-          const double mag2 = fsx * fsx + fsy * fsy + fsz * fsz;
-          if (mag2 > 0.0) {
-            const double fs_n = fsx * nx + fsy * ny + fsz * nz;
-            const double eps = fs_n * fs_n / mag2;
-            const double scale = eps < 1e-6 ? 1.0 + 0.5 * eps : (eps < 1.0 ? 1.0 / std::sqrt(1.0 - eps) : 0.0);
-            fsx = (fsx - fs_n * nx) * scale;
-            fsy = (fsy - fs_n * ny) * scale;
-            fsz = (fsz - fs_n * nz) * scale;
-            const double th = 0.5 * dt * (nx * (wix + wj[0]) + ny * (wiy + wj[1]) + nz * (wiz + wj[2]));
-            const double cx = ny * fsz - nz * fsy, cy = nz * fsx - nx * fsz, cz = nx * fsy - ny * fsx;
-            fsx += th * cx;
-            fsy += th * cy;
-            fsz += th * cz;
-          }
-        }
-        // Increment −ks vt dt, vt the tangential velocity of j relative to i at the contact
-        // point: v_rel = (v_j − v_i) − (a_i ω_i + a_j ω_j) × n, arms a = R − δ/2 (the same
-        // arms as the torques: energy and angular momentum are conserved)
-        const double arm_i = ri - 0.5 * pen, arm_j = rj - 0.5 * pen;
-        const double* vj = v[j].data();
-        const double ox = arm_i * wix + arm_j * wj[0], oy = arm_i * wiy + arm_j * wj[1],
-                     oz = arm_i * wiz + arm_j * wj[2];
-        const double vrx = vj[0] - vix - (oy * nz - oz * ny);
-        const double vry = vj[1] - viy - (oz * nx - ox * nz);
-        const double vrz = vj[2] - viz - (ox * ny - oy * nx);
-        const double vn = vrx * nx + vry * ny + vrz * nz;
-        const double ksdt = ks[k] * dt;
-        fsx -= ksdt * (vrx - vn * nx);
-        fsy -= ksdt * (vry - vn * ny);
-        fsz -= ksdt * (vrz - vn * nz);
-        // Mohr–Coulomb: |Fs| ≤ c A + Fn tan φ (bond), Fn tan φ (frictional)
-        const std::size_t pair = row + static_cast<std::size_t>(material[j]);
-        const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
-        if (bonded) {
-          const double fs_max = bond_fs_coh[bond] + fn * tan_fric[pair];
-          if (fs_max < 0.0 || fs2 > fs_max * fs_max) {
-            // Shear break: a cohesionless frictional contact with residual friction
-            bonded = false;
-            bond_broken[bond] = 1;
-            fl = static_cast<std::uint8_t>((fl & ~kBonded) | kBrokenBond | kJustBrokeShear);
-            part[24] += 1.0;
-            if (big_d < 0.0) {
-              flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
-              shear[k] = Vec3::Zero();
-              rest[k] = pen > 0.0 ? pen : 0.0;
-              continue;
-            }
-          }
-        }
-        if (!bonded) {
-          const double fs_max = fn * ((fl & kBrokenBond) ? tan_res[pair] : tan_fric[pair]);
-          if (fs2 > fs_max * fs_max) {  // sliding
-            const double slide = fs_max / std::sqrt(fs2);
-            fsx *= slide;
-            fsy *= slide;
-            fsz *= slide;
-          }
-        }
-        // Force on j, reaction on i; torques a n × (−F) on both (YADE JCFpm)
-        const double fx = fn * nx + fsx, fy = fn * ny + fsy, fz = fn * nz + fsz;
-        const double tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
-        fix -= fx;
-        fiy -= fy;
-        fiz -= fz;
-        tix -= arm_i * tqx;
-        tiy -= arm_i * tqy;
-        tiz -= arm_i * tqz;
-        f_out[k] = Vec3(fx, fy, fz);
-        t_out[k] = Vec3(-arm_j * tqx, -arm_j * tqy, -arm_j * tqz);
-        fn_out[k] = fn;
-        shear[k] = Vec3(fsx, fsy, fsz);
-        flags[k] = static_cast<std::uint8_t>(fl | kTouching);
+        const std::uint8_t fl = K.flags[k];
+        if (!(fl & (kJustBrokeTensile | kJustBrokeShear))) continue;
+        K.flags[k] = static_cast<std::uint8_t>(fl & ~(kJustBrokeTensile | kJustBrokeShear));
+        const auto j = static_cast<std::size_t>(K.cj[k]);
+        const Vec3 d = K.x[j] - K.x[i];
+        const double dist = d.norm();
+        const Vec3 nrm = d / dist;
+        const double pen = K.radius[i] + K.radius[j] - dist;
+        CrackRecord cr;
+        cr.time_s = s.time_s;
+        cr.step = s.step;
+        cr.stage = s.stage;
+        cr.point = K.x[i] + (K.radius[i] - 0.5 * pen) * nrm;
+        cr.normal = nrm;
+        cr.mode = (fl & kJustBrokeTensile) ? CrackMode::kTensile : CrackMode::kShear;
+        cr.bond = K.cbond[k];
+        cr.area_m2 = model.bond_area[static_cast<std::size_t>(cr.bond)];
+        cr.material = K.material[i];
+        cr.aggregate = model.aggregate[i];
+        cr.i = static_cast<std::int32_t>(i);
+        cr.j = static_cast<std::int32_t>(j);
+        s.cracks.push_back(cr);
       }
-      Vec3 fi(fix, fiy, fiz);
-      const Vec3 ti(tix, tiy, tiz);
-      // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
-      for (int q = 0; q < n_walls; ++q) {
-        const ActiveWall& w = walls[q];
-        const double pen = ri - w.inward * (xi[w.axis] - w.position);
-        if (pen <= 0.0) continue;
-        const double kw = wall_stiffness(model, i);
-        const double fw = kw * pen;
-        fi[w.axis] += w.inward * fw;
-        double* pw = part + static_cast<std::size_t>(w.index) * 4;
-        pw[0] += fw;
-        pw[1] += kw;
-        pw[2] += 0.5 * kw * pen * pen;
-        pw[3] += 1.0;
-      }
-      force[i] = fi;
-      torque[i] = ti;
-    }
   }
+}
 
-  // Pass 2: forces of the pairs where p is j, external forces, gravity; health check
-  const std::int32_t* by_j_offset = c.by_j_offset.data();
-  const std::int32_t* by_j = c.by_j_contact.data();
-  const Vec3* external = s.external_force.data();
-  const double* mass = model.mass.data();
-  const Vec3 g = model.settings.gravity_m_s2 / model.settings.density_scaling;  // weight from the true mass
-  const bool has_gravity = !model.settings.gravity_m_s2.isZero();
-  std::int64_t bad = INT64_MAX;  // lowest failing particle
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(min : bad)
-  for (std::size_t b = 0; b < nb; ++b) {
-    const std::size_t p_end = std::min(n, (b + 1) * kBlock);
-    for (std::size_t p = b * kBlock; p < p_end; ++p) {
-      Vec3 fp = force[p], tp = torque[p];
-      for (std::int32_t q = by_j_offset[p]; q < by_j_offset[p + 1]; ++q) {
-        const auto k = static_cast<std::size_t>(by_j[q]);
-        if (flags[k] & kTouching) {
-          fp += f_out[k];
-          tp += t_out[k];
-        }
-      }
-      fp += external[p];
-      if (has_gravity) fp += mass[p] * g;
-      force[p] = fp;
-      torque[p] = tp;
-      if (!(std::isfinite(fp.squaredNorm()) && std::isfinite(tp.squaredNorm())))
-        bad = std::min(bad, static_cast<std::int64_t>(p));
-    }
-  }
-  if (bad != INT64_MAX) {
-    const auto p = static_cast<std::size_t>(bad);
-    health_fail(s, "contact_forces", p,
-                "non-finite force or torque (position " + std::to_string(x[p].x()) + ", " +
-                    std::to_string(x[p].y()) + ", " + std::to_string(x[p].z()) + " m)");
-  }
-
-  // Wall totals, in block order
+// Wall totals of the step, in block order.
+void sum_walls(State& s, const Kernel& K) {
   for (Wall& w : s.walls) w.force_N = w.stiffness_N_m = w.elastic_energy_J = 0.0, w.n_contacts = 0;
-  double breaks = 0.0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    const double* part = blk + b * kStride;
-    for (int q = 0; q < n_walls; ++q) {
-      Wall& w = s.walls[static_cast<std::size_t>(walls[q].index)];
-      const double* pw = part + static_cast<std::size_t>(walls[q].index) * 4;
+  for (std::size_t b = 0; b < K.nb; ++b) {
+    const double* part = K.blk + b * kStride;
+    for (int q = 0; q < K.n_walls; ++q) {
+      Wall& w = s.walls[static_cast<std::size_t>(K.walls[q].index)];
+      const double* pw = part + static_cast<std::size_t>(K.walls[q].index) * 4;
       w.force_N += pw[0];
       w.stiffness_N_m += pw[1];
       w.elastic_energy_J += pw[2];
       w.n_contacts += static_cast<int>(pw[3]);
     }
-    breaks += part[24];
   }
+}
 
-  // Crack records of the bonds broken in this step, in contact order
-  if (breaks > 0.0) {
-    for (std::size_t b = 0; b < nb; ++b) {
-      if (blk[b * kStride + 24] == 0.0) continue;
-      const std::size_t p_end = std::min(n, (b + 1) * kBlock);
-      for (std::size_t i = b * kBlock; i < p_end; ++i)
-        for (std::int32_t kk = offset[i]; kk < offset[i + 1]; ++kk) {
-          const auto k = static_cast<std::size_t>(kk);
-          const std::uint8_t fl = flags[k];
-          if (!(fl & (kJustBrokeTensile | kJustBrokeShear))) continue;
-          flags[k] = static_cast<std::uint8_t>(fl & ~(kJustBrokeTensile | kJustBrokeShear));
-          const auto j = static_cast<std::size_t>(cj[k]);
-          const Vec3 d = x[j] - x[i];
-          const double dist = d.norm();
-          const Vec3 nrm = d / dist;
-          const double pen = radius[i] + radius[j] - dist;
-          CrackRecord cr;
-          cr.time_s = s.time_s;
-          cr.step = s.step;
-          cr.stage = s.stage;
-          cr.point = x[i] + (radius[i] - 0.5 * pen) * nrm;
-          cr.normal = nrm;
-          cr.mode = (fl & kJustBrokeTensile) ? CrackMode::kTensile : CrackMode::kShear;
-          cr.bond = cbond[k];
-          cr.area_m2 = model.bond_area[static_cast<std::size_t>(cr.bond)];
-          cr.material = material[i];
-          cr.aggregate = model.aggregate[i];
-          cr.i = static_cast<std::int32_t>(i);
-          cr.j = static_cast<std::int32_t>(j);
-          s.cracks.push_back(cr);
+[[noreturn]] void force_fail(State& s, std::size_t p) {
+  const Vec3& x = s.position[p];
+  health_fail(s, "contact_forces", static_cast<std::int64_t>(p),
+              "non-finite force or torque (position " + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " +
+                  std::to_string(x.z()) + " m)");
+}
+
+// End of a step after the particle pass: wall totals, wall motion, clock.
+void finish_step(const Model& model, State& s, const Kernel& K) {
+  sum_walls(s, K);
+  apply_walls(model, s);
+  s.time_s += s.dt_s;
+  ++s.step;
+}
+
+}  // namespace
+
+void run_steps(const Model& model, State& s, std::int64_t n) {
+  const int nt = thread_count(model);
+  bool rebuild = false;
+  std::int64_t done = 0;
+  while (done < n) {
+    update_neighbours(model, s, rebuild);
+    const Kernel K = make_kernel(model, s);
+    const std::int64_t todo = n - done;
+    std::int64_t taken = 0;
+    bool moved = false, failed = false;
+    // One parallel region until the next rebuild: per step a contact pass, the cracks (rare),
+    // a particle pass; the master ends step t − 1 (walls, clock) while the contacts of step t
+    // run, which read neither. Every thread takes the same decisions from the block slots.
+#pragma omp parallel num_threads(nt)
+    {
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
+      for (std::int64_t t = 0; t < todo; ++t) {
+#pragma omp master
+        if (t > 0) finish_step(model, s, K);
+#pragma omp for schedule(static)
+        for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
+        if (any_block(K, kSlotBreaks)) {
+#pragma omp single
+          record_cracks(model, s, K);
         }
+#pragma omp for schedule(static)
+        for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, true);
+        const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
+        const bool mv = any_block(K, kSlotMoved);
+        if (bad || mv || t + 1 == todo) {
+#pragma omp master
+          {
+            taken = t + 1;
+            moved = mv;
+            failed = bad;
+          }
+          break;
+        }
+      }
     }
+    if (failed) {
+      const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
+      if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));
+      integrate_fail(model, s, static_cast<std::size_t>(lowest_flagged(K, kSlotBadMotion)));
+    }
+    finish_step(model, s, K);
+    done += taken;
+    rebuild = moved;
   }
+}
+
+}  // namespace detail
+
+void contact_forces(const Model& model, State& s) {
+  using namespace detail;
+  const Kernel K = make_kernel(model, s);
+#pragma omp parallel num_threads(thread_count(model))
+  {
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
+    if (any_block(K, kSlotBreaks)) {
+#pragma omp single
+      record_cracks(model, s, K);
+    }
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, false);
+  }
+  const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
+  if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));
+  sum_walls(s, K);
 }
 
 }  // namespace drilos::core

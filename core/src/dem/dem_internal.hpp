@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -52,6 +53,42 @@ inline double wall_stiffness(const Model& model, std::size_t p) {
 // Throws the numerical-health error: "dem: step S, stage X: particle P: what".
 [[noreturn]] void health_fail(const State& state, const char* stage, std::int64_t particle,
                               const std::string& what);
+
+// Leapfrog step of one particle with Cundall's local damping (integrate.cpp documents the
+// scheme): a = F / m, a_k ← a_k (1 − λ sign(a_k (v_k + a_k dt / 2))), v += a dt, x += v dt,
+// the same for ω with T / I. Returns |dx|² [m²] and whether ω stayed finite.
+struct Leapfrog {
+  double dt, half_dt, lambda;
+};
+inline double damp_sign(double a) { return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); }
+inline Vec3 cundall_damp(Vec3 a, const Vec3& v, double lambda, double half_dt) {
+  for (int k = 0; k < 3; ++k) a[k] *= 1.0 - lambda * damp_sign(a[k] * (v[k] + half_dt * a[k]));
+  return a;
+}
+inline bool leapfrog_particle(const Leapfrog& lf, const Vec3& f, const Vec3& t, double inv_m, double inv_i,
+                              double max_dx2, Vec3& x, Vec3& v, Vec3& w) {
+  // Translation
+  Vec3 a = f * inv_m;
+  if (lf.lambda > 0.0) a = cundall_damp(a, v, lf.lambda, lf.half_dt);
+  const Vec3 vp = v + lf.dt * a;
+  const Vec3 dx = lf.dt * vp;
+  // Rotation (spheres: no orientation needed)
+  Vec3 alpha = t * inv_i;
+  if (lf.lambda > 0.0) alpha = cundall_damp(alpha, w, lf.lambda, lf.half_dt);
+  const Vec3 wp = w + lf.dt * alpha;
+  v = vp;
+  w = wp;
+  x += dx;
+  // Health: finite, and no jump of more than a fraction of the radius in one step
+  return dx.squaredNorm() <= max_dx2 && std::isfinite(wp.squaredNorm());
+}
+
+// The integrate() health error for particle p (after its update).
+[[noreturn]] void integrate_fail(const Model& model, const State& s, std::size_t p);
+
+// steps(): n steps with one OpenMP parallel region between neighbour rebuilds
+// (contact_forces.cpp).
+void run_steps(const Model& model, State& state, std::int64_t n);
 
 // Derived per-contact arrays (kn, ks, CSR by i and by j) from contacts.i / j / bond.
 void finish_contacts(const Model& model, Contacts& c);

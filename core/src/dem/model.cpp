@@ -218,6 +218,7 @@ void size_buffers(const Model& model, State& s) {
   // 16 doubles per reduction block (wall forces, stiffness, energy, counts, maxima)
   s.scratch_block.assign(n_blocks(n) * 64, 0.0);
   s.scratch_int.assign(n_blocks(n) * 4 + n + 1, 0);
+  s.scratch_pack.assign(12 * n + 4, 0.0);  // + 4: room to align to 32 bytes
 }
 
 [[noreturn]] void health_fail(const State& state, const char* stage, std::int64_t particle, const std::string& what) {

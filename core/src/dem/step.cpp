@@ -6,18 +6,11 @@
 
 namespace drilos::core {
 
-void step(const Model& model, State& state) {
-  update_neighbours(model, state);
-  contact_forces(model, state);  // contacts, walls, external forces, gravity
-  integrate(model, state);
-  apply_walls(model, state);
-  state.time_s += state.dt_s;
-  ++state.step;
-}
+// update_neighbours → contact_forces → integrate → apply_walls, fused into one parallel
+// region per neighbour list (detail::run_steps, contact_forces.cpp)
+void step(const Model& model, State& state) { detail::run_steps(model, state, 1); }
 
-void steps(const Model& model, State& state, std::int64_t n) {
-  for (std::int64_t k = 0; k < n; ++k) step(model, state);
-}
+void steps(const Model& model, State& state, std::int64_t n) { detail::run_steps(model, state, n); }
 
 EquilibriumReport equilibrate(const Model& model, State& state, const EquilibriumSettings& settings) {
   if (!(settings.tolerance > 0.0)) fail("equilibrate", "tolerance", std::to_string(settings.tolerance), "> 0");

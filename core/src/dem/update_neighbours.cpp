@@ -31,6 +31,7 @@ void finish_contacts(const Model& model, Contacts& c) {
   c.normal_force.resize(m, 0.0);
   c.force.resize(m, Vec3::Zero());
   c.torque_j.resize(m, Vec3::Zero());
+  c.torque_i.resize(m, Vec3::Zero());
   // CSR by i
   c.offset.assign(n + 1, 0);
   for (std::size_t k = 0; k < m; ++k) ++c.offset[static_cast<std::size_t>(c.i[k]) + 1];

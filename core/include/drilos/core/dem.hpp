@@ -180,6 +180,7 @@ struct Contacts {
   std::vector<double> normal_force;         // [N] signed, compression > 0
   std::vector<Vec3> force;                  // [N] total force on j by i
   std::vector<Vec3> torque_j;               // [N m] torque on j
+  std::vector<Vec3> torque_i;               // [N m] torque on i (scratch of the particle sums)
   std::vector<std::int32_t> offset, by_j_offset, by_j_contact;
 
   std::size_t size() const { return i.size(); }
@@ -227,6 +228,8 @@ struct State {
   // Scratch buffers (sized by make_state, never saved)
   std::vector<double> scratch_block;   // per-block partial reductions
   std::vector<std::int32_t> scratch_int;
+  std::vector<double> scratch_pack;    // particles packed for the contact kernel: per particle
+                                       // (x, y, z, R), v (x, y, z, 0), ω (x, y, z, 0)
   Contacts contacts_back;              // the previous list during a rebuild
   CellGrid grid;
 };
