@@ -481,6 +481,102 @@ void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
     bits &= bits - 1;
   }
 }
+
+// (x, y, z, 0) of a Vec3, and back
+inline D4 load3(const Vec3& a) { return _mm256_maskload_pd(a.data(), _mm256_setr_epi64x(-1, -1, -1, 0)); }
+inline void store3(Vec3& a, D4 v) {
+  _mm_storeu_pd(a.data(), _mm256_castpd256_pd128(v));
+  _mm_store_sd(a.data() + 2, _mm256_extractf128_pd(v, 1));
+}
+// |v|² over x, y, z, summed in that order
+inline double norm2_3(D4 v) {
+  alignas(32) double t[4];
+  _mm256_store_pd(t, v * v);
+  return t[0] + t[1] + t[2];
+}
+// Cundall damping of an acceleration (a_k ← a_k (1 − λ sign(a_k (v_k + a_k dt/2))))
+inline D4 damp4(D4 a, D4 v, D4 lambda, D4 half_dt) {
+  const D4 zero = bc(0.0);
+  const D4 q = a * (v + half_dt * a);
+  const D4 dl = q > zero ? lambda : (q < zero ? -lambda : zero);
+  return a * (bc(1.0) - dl);
+}
+
+// particle_block() with `advance`, 4 lanes per vector (x, y, z, 0).
+void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
+  std::fill(part, part + 24, 0.0);
+  double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
+  const D4 zero = bc(0.0), dt = bc(K.lf.dt), half_dt = bc(K.lf.half_dt), lambda = bc(K.lf.lambda);
+  const bool damped = K.lf.lambda > 0.0;
+  const D4 g = load3(K.g);
+  for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
+    D4 fp = zero, tp = zero;
+    for (std::int32_t kk = K.offset[p]; kk < K.offset[p + 1]; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      fp -= load3(K.f_out[k]);
+      tp += load3(K.ti_out[k]);
+    }
+    // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
+    const double r = K.radius[p];
+    if (K.n_walls > 0) {
+      alignas(32) double fw4[4] = {0.0, 0.0, 0.0, 0.0};
+      for (int q = 0; q < K.n_walls; ++q) {
+        const ActiveWall& w = K.walls[q];
+        const double pen = r - w.inward * (K.x[p][w.axis] - K.wall_state[w.index].position_m);
+        if (pen <= 0.0) continue;
+        const double kw = wall_stiffness(*K.model, p);
+        const double fw = kw * pen;
+        fw4[w.axis] += w.inward * fw;
+        double* pw = part + static_cast<std::size_t>(w.index) * 4;
+        pw[0] += fw;
+        pw[1] += kw;
+        pw[2] += 0.5 * kw * pen * pen;
+        pw[3] += 1.0;
+      }
+      fp += _mm256_load_pd(fw4);
+    }
+    for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
+      const auto k = static_cast<std::size_t>(K.by_j[q]);
+      fp += load3(K.f_out[k]);
+      tp += load3(K.tj_out[k]);
+    }
+    fp += load3(K.external[p]);
+    if (K.has_gravity) fp += bc(K.mass[p]) * g;
+    store3(K.force[p], fp);
+    store3(K.torque[p], tp);
+    if (!(std::isfinite(norm2_3(fp)) && std::isfinite(norm2_3(tp)))) {
+      if (bad_force < 0.0) bad_force = static_cast<double>(p);
+      continue;
+    }
+    // Leapfrog (the packed records: lane 3 of x holds R and stays, as a, v, ω are 0 there)
+    double* px = K.pk_x + 4 * p;
+    double* pv = K.pk_v + 4 * p;
+    double* pw = K.pk_w + 4 * p;
+    const D4 v0 = _mm256_load_pd(pv), w0 = _mm256_load_pd(pw);
+    D4 a = fp * bc(K.inv_mass[p]);
+    D4 alpha = tp * bc(K.inv_inertia[p]);
+    if (damped) {
+      a = damp4(a, v0, lambda, half_dt);
+      alpha = damp4(alpha, w0, lambda, half_dt);
+    }
+    const D4 v1 = v0 + dt * a, w1 = w0 + dt * alpha;
+    const D4 dx = dt * v1;
+    const D4 x1 = _mm256_load_pd(px) + dx;
+    _mm256_store_pd(px, x1);
+    _mm256_store_pd(pv, v1);
+    _mm256_store_pd(pw, w1);
+    store3(K.x[p], x1);
+    store3(K.v[p], v1);
+    store3(K.omega[p], w1);
+    // Health: finite, and no jump of more than a fraction of the radius in one step
+    if (!(norm2_3(dx) <= K.max_ratio2 * r * r && std::isfinite(norm2_3(w1))) && bad_motion < 0.0)
+      bad_motion = static_cast<double>(p);
+    if (norm2_3(x1 - load3(K.x_ref[p])) > K.half_skin2) moved = 1.0;
+  }
+  part[kSlotMoved] = moved;
+  part[kSlotBadForce] = bad_force;
+  part[kSlotBadMotion] = bad_motion;
+}
 #endif
 
 // The contacts of the particles of block b, in contact order.
@@ -657,7 +753,13 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
           record_cracks(model, s, K);
         }
 #pragma omp for schedule(static)
-        for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, true);
+        for (std::size_t b = 0; b < K.nb; ++b) {
+#ifdef DRILOS_DEM_SIMD
+          particle_block_simd(K, b, K.blk + b * kStride);
+#else
+          particle_block(K, b, K.blk + b * kStride, true);
+#endif
+        }
         const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
         const bool mv = any_block(K, kSlotMoved);
         if (bad || mv || t + 1 == todo) {

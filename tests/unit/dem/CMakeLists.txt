@@ -1,5 +1,5 @@
 # Unit tests of core/dem (one file per source; scenes from tests/support/dem_scenes.hpp)
 drilos_add_test(NAME test_dem
   SOURCES contact_law_test.cpp integrate_test.cpp model_test.cpp apply_walls_test.cpp
-          state_io_test.cpp step_test.cpp
+          state_io_test.cpp step_test.cpp contact_kernel_test.cpp
   LIBS drilos::core TIMEOUT 120)

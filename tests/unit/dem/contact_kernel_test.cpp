@@ -1,0 +1,172 @@
+// The batched contact kernel (core/src/dem/contact_forces.cpp: 4 contacts per AVX2 batch in
+// the common state, the scalar law otherwise) against an independent per-contact evaluation
+// of the JCFpm law written here from first principles (torques as r × F), on a moving
+// polydisperse packing with bonded and frictional contacts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "../../support/dem_scenes.hpp"
+#include "drilos/base/random.hpp"
+#include "drilos/core/dem.hpp"
+
+using namespace drilos;
+using namespace drilos::core;
+
+namespace {
+
+struct Expected {
+  Vec3 force = Vec3::Zero(), torque_j = Vec3::Zero(), torque_i = Vec3::Zero(), shear = Vec3::Zero();
+  bool touching = false;
+};
+
+// The law for contact k of state s (before the evaluation), no bond break expected.
+Expected reference_contact(const Model& m, const State& s, std::size_t k) {
+  const Contacts& c = s.contacts;
+  const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
+  Expected e;
+  const Vec3 d = s.position[j] - s.position[i];
+  const double dist = d.norm();
+  const Vec3 n = d / dist;
+  const double pen = m.radius[i] + m.radius[j] - dist;
+  const double big_d = pen - c.rest_penetration[k];
+  const bool bonded = c.flags[k] & kBonded;
+  if (!bonded && (pen <= 0.0 || big_d < 0.0)) return e;  // apart
+  e.touching = true;
+  const double fn = c.kn[k] * big_d;
+  // History: projected on the new tangent plane with its magnitude kept, turned about n
+  // by the mean spin over the step (first order in θ)
+  Vec3 fs = Vec3::Zero();
+  if ((c.flags[k] & kTouching) && c.shear_force[k].norm() > 0.0) {
+    const Vec3 old = c.shear_force[k];
+    const Vec3 t = old - old.dot(n) * n;
+    fs = t * (old.norm() / t.norm());
+    const double theta = 0.5 * s.dt_s * n.dot(s.angular_velocity[i] + s.angular_velocity[j]);
+    fs += theta * n.cross(fs);
+  }
+  // Tangential relative velocity of the contact points (arms R − δ/2)
+  const double arm_i = m.radius[i] - 0.5 * pen, arm_j = m.radius[j] - 0.5 * pen;
+  const Vec3 vc_i = s.velocity[i] + s.angular_velocity[i].cross(arm_i * n);
+  const Vec3 vc_j = s.velocity[j] + s.angular_velocity[j].cross(-arm_j * n);
+  const Vec3 vr = vc_j - vc_i;
+  fs -= c.ks[k] * s.dt_s * (vr - vr.dot(n) * n);
+  // Coulomb cap of a frictional contact
+  if (!bonded) {
+    const double cap = fn * std::tan(m.materials[0].friction_deg * M_PI / 180.0);
+    if (fs.norm() > cap) fs *= cap / fs.norm();
+  }
+  e.shear = fs;
+  e.force = fn * n + fs;
+  e.torque_j = (-arm_j * n).cross(e.force);
+  e.torque_i = (arm_i * n).cross(-e.force);
+  return e;
+}
+
+struct Moving {
+  Model model;
+  State state;
+};
+
+Moving moving_packing(int threads) {
+  test::BondedPackingSpec spec;
+  spec.n_particles = 700;
+  spec.seed = 5;
+  Packing p = test::bonded_lattice_packing(spec);
+  // Every third bond removed: those pairs are frictional contacts where they overlap
+  std::vector<PackingBond> kept;
+  for (std::size_t b = 0; b < p.bonds.size(); ++b)
+    if (b % 3 != 0) kept.push_back(p.bonds[b]);
+  p.bonds = kept;
+  // Compressed by 5 % about the centre (radii are R (1 − 0.1 u)): neighbours overlap, unbonded ones push
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& x : p.position) centre += x / static_cast<double>(p.position.size());
+  for (Vec3& x : p.position) x = centre + 0.95 * (x - centre);
+  MaterialParams mat;
+  mat.young_Pa = 6.7e6;
+  mat.bond_strength_Pa = 1e9;  // no break
+  DemSettings set;
+  set.n_threads = threads;
+  Moving mv{make_model(p, {mat}, set), {}};
+  mv.state = make_state(mv.model, p);
+  test::walls_off(mv.state);
+  Rng rng(11);
+  const double speed = 1e-3;  // [m s^-1]
+  for (std::size_t q = 0; q < mv.model.n_particles; ++q) {
+    mv.state.velocity[q] = speed * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    mv.state.angular_velocity[q] =
+        speed / mv.model.radius[q] * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  }
+  steps(mv.model, mv.state, 40);  // shear history builds up
+  return mv;
+}
+
+}  // namespace
+
+TEST(ContactKernel, EveryContactMatchesAnIndependentEvaluationOfTheLaw) {
+  Moving mv = moving_packing(1);
+  const State before = mv.state;
+  contact_forces(mv.model, mv.state);
+  const Contacts& c = mv.state.contacts;
+  ASSERT_EQ(c.size(), before.contacts.size());
+  double fmax = 0.0, tmax = 0.0;
+  std::vector<Expected> ref(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    ref[k] = reference_contact(mv.model, before, k);
+    fmax = std::max(fmax, ref[k].force.norm());
+    tmax = std::max(tmax, ref[k].torque_j.norm());
+  }
+  ASSERT_GT(fmax, 0.0);
+  std::size_t n_bonded = 0, n_frictional = 0, n_sheared = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const bool touching = c.flags[k] & kTouching;
+    ASSERT_EQ(touching, ref[k].touching) << "contact " << k;
+    if (!touching) continue;
+    ((c.flags[k] & kBonded) ? n_bonded : n_frictional) += 1;
+    if (ref[k].shear.norm() > 1e-3 * fmax) ++n_sheared;
+    EXPECT_LT((c.force[k] - ref[k].force).norm(), 1e-10 * fmax) << "contact " << k;
+    EXPECT_LT((c.shear_force[k] - ref[k].shear).norm(), 1e-10 * fmax) << "contact " << k;
+    EXPECT_LT((c.torque_j[k] - ref[k].torque_j).norm(), 1e-10 * tmax) << "contact " << k;
+  }
+  // The scene exercises both kinds of contact, with shear history, in hundreds of batches
+  EXPECT_GT(n_bonded, 1500u);
+  EXPECT_GT(n_frictional, 100u);
+  EXPECT_GT(n_sheared, 1000u);
+  // Resultants: Σ over contacts of the forces on j and the reactions on i (r × F torques)
+  std::vector<Vec3> f(mv.model.n_particles, Vec3::Zero()), t(mv.model.n_particles, Vec3::Zero());
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!ref[k].touching) continue;
+    const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
+    f[j] += ref[k].force;
+    f[i] -= ref[k].force;
+    t[j] += ref[k].torque_j;
+    t[i] += ref[k].torque_i;
+  }
+  for (std::size_t p = 0; p < mv.model.n_particles; ++p) {
+    EXPECT_LT((mv.state.force[p] - f[p]).norm(), 1e-10 * fmax) << "particle " << p;
+    EXPECT_LT((mv.state.torque[p] - t[p]).norm(), 1e-10 * tmax) << "particle " << p;
+  }
+}
+
+TEST(ContactKernel, FusedStepsEqualTheStagesCalledOneByOne) {
+  // steps() runs contact_forces and integrate in one parallel region; the same law called
+  // stage by stage must give the same motion (up to rounding of fused multiply-adds)
+  Moving a = moving_packing(2);
+  Moving b = moving_packing(2);
+  steps(a.model, a.state, 30);
+  for (int q = 0; q < 30; ++q) {
+    update_neighbours(b.model, b.state);
+    contact_forces(b.model, b.state);
+    integrate(b.model, b.state);
+    apply_walls(b.model, b.state);
+    b.state.time_s += b.state.dt_s;
+    ++b.state.step;
+  }
+  double dmax = 0.0;
+  for (std::size_t p = 0; p < a.model.n_particles; ++p)
+    dmax = std::max(dmax, (a.state.position[p] - b.state.position[p]).norm());
+  // displacements over 30 steps are ~1e-3 m/s × 30 dt; rounding is ~1e-16 of positions ~1e-3 m
+  EXPECT_LT(dmax, 1e-15);
+  EXPECT_EQ(a.state.step, b.state.step);
+  EXPECT_EQ(a.state.n_neighbour_rebuilds, b.state.n_neighbour_rebuilds);
+}
