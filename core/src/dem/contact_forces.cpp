@@ -4,9 +4,10 @@
 //
 // Contact pass (blocks of kBlock particles in parallel): every listed pair (i, j) of the
 // block, taken in the flat contact order, is evaluated once; its force on j, torque on j
-// and torque on i go into the contact. Contacts in the common state (touching, no break,
-// no contact start or end, no sliding) go 4 at a time through an AVX2 path; every other
-// contact, and the < 4 left at the end of a block, through the scalar law. Which path a
+// and torque on i go into the contact. Contacts in the common states (touching without a
+// break, a contact start or end; or a plain pair staying apart) go 4 at a time through an
+// AVX2 path; every other contact, and the < 4 left at the end of a block, through the
+// scalar law. Which path a
 // contact takes depends only on its own state and on the block layout, never on the
 // thread count, so results are identical on any number of threads.
 // Particle pass (blocks in parallel): each particle sums its row by i (reactions) and the
@@ -381,16 +382,25 @@ inline void store_vec3x4(Vec3* p, D4 x, D4 y, D4 z) {
   _mm256_storeu_pd(s + 8, r2);
 }
 
-// Contacts k0..k0+3 (same law as scalar_contact, in the common state); the lanes not in
-// the common state are then redone by scalar_contact from their unchanged history.
+// Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
+// or frictional, sliding included) without a break or an end, or a plain pair that stays
+// apart. The other lanes are then redone by scalar_contact from their unchanged history.
 void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
   const std::int32_t* ii = K.ci + k0;
   const std::int32_t* jj = K.cj + k0;
   const D4 zero = bc(0.0), one = bc(1.0), half = bc(0.5);
+  // State of the 4 contacts
+  const std::uint8_t* fb = K.flags + k0;
+  const std::int32_t* bd = K.cbond + k0;
+  const M4 fl = {fb[0], fb[1], fb[2], fb[3]};
+  const M4 none{};  // all clear
+  const M4 touching = (fl & static_cast<long>(kTouching)) != none;
+  const M4 bonded = (fl & static_cast<long>(kBonded)) != none;
+  const M4 broken = (fl & static_cast<long>(kBrokenBond)) != none;
+  // Geometry: unit normal i → j, penetration δ, D = δ − δ0, Fn = kn D
   D4 xi, yi, zi, ri, xj, yj, zj, rj, pad;
   load_records(K.pk_x, ii, xi, yi, zi, ri);
   load_records(K.pk_x, jj, xj, yj, zj, rj);
-  // Geometry: unit normal i → j, penetration δ, D = δ − δ0, Fn = kn D
   const D4 dx = xj - xi, dy = yj - yi, dz = zj - zi;
   const D4 dist2 = dx * dx + dy * dy + dz * dz;
   const D4 rsum = ri + rj;
@@ -400,6 +410,18 @@ void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
   const D4 pen = rsum - dist;
   const D4 big_d = pen - _mm256_loadu_pd(K.rest + k0);
   const D4 fn = _mm256_loadu_pd(K.kn + k0) * big_d;
+  // A plain pair apart that was apart: no force, nothing changes
+  const M4 idle = ~touching & ~bonded & ~broken & (dist2 >= rsum * rsum);
+  // Left to the scalar law (first part): contact start, end without a bond, tensile break,
+  // re-bonding
+  const __m128i bidx = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bd));
+  const D4 bmask = std::bit_cast<D4>(bonded);
+  const D4 fn_max = _mm256_mask_i32gather_pd(zero, K.bond_fn_max, bidx, bmask, 8);
+  M4 rare = ~touching | (~bonded & ((big_d < zero) | (~broken & (dist2 >= rsum * rsum)))) | (bonded & (-fn > fn_max));
+  if (K.rebond) {
+    const M4 bond = {bd[0], bd[1], bd[2], bd[3]};
+    rare |= ~bonded & ~broken & (bond >= none) & (big_d > zero);
+  }
   // Shear history carried into the new tangent plane, magnitude kept, turned by the mean spin
   D4 wxi, wyi, wzi, wxj, wyj, wzj;
   load_records(K.pk_w, ii, wxi, wyi, wzi, pad);
@@ -417,64 +439,62 @@ void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
   fsy += th * cy;
   fsz += th * cz;
   // Increment −ks vt dt (relative velocity at the contact point, arms R − δ/2)
-  D4 vxi, vyi, vzi, vxj, vyj, vzj;
-  load_records(K.pk_v, ii, vxi, vyi, vzi, pad);
-  load_records(K.pk_v, jj, vxj, vyj, vzj, pad);
   const D4 arm_i = ri - half * pen, arm_j = rj - half * pen;
-  const D4 ox = arm_i * wxi + arm_j * wxj, oy = arm_i * wyi + arm_j * wyj, oz = arm_i * wzi + arm_j * wzj;
-  const D4 vrx = vxj - vxi - (oy * nz - oz * ny);
-  const D4 vry = vyj - vyi - (oz * nx - ox * nz);
-  const D4 vrz = vzj - vzi - (ox * ny - oy * nx);
-  const D4 vn = vrx * nx + vry * ny + vrz * nz;
-  const D4 ksdt = _mm256_loadu_pd(K.ks + k0) * bc(K.dt);
-  fsx -= ksdt * (vrx - vn * nx);
-  fsy -= ksdt * (vry - vn * ny);
-  fsz -= ksdt * (vrz - vn * nz);
+  {
+    D4 vxi, vyi, vzi, vxj, vyj, vzj;
+    load_records(K.pk_v, ii, vxi, vyi, vzi, pad);
+    load_records(K.pk_v, jj, vxj, vyj, vzj, pad);
+    const D4 ox = arm_i * wxi + arm_j * wxj, oy = arm_i * wyi + arm_j * wyj, oz = arm_i * wzi + arm_j * wzj;
+    const D4 vrx = vxj - vxi - (oy * nz - oz * ny);
+    const D4 vry = vyj - vyi - (oz * nx - ox * nz);
+    const D4 vrz = vzj - vzi - (ox * ny - oy * nx);
+    const D4 vn = vrx * nx + vry * ny + vrz * nz;
+    const D4 ksdt = _mm256_loadu_pd(K.ks + k0) * bc(K.dt);
+    fsx -= ksdt * (vrx - vn * nx);
+    fsy -= ksdt * (vry - vn * ny);
+    fsz -= ksdt * (vrz - vn * nz);
+  }
   const D4 fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
-  // State of the 4 contacts, strengths and friction
-  const std::uint8_t* fb = K.flags + k0;
-  const std::int32_t* bd = K.cbond + k0;
-  const M4 fl = {fb[0], fb[1], fb[2], fb[3]};
-  const M4 bond = {bd[0], bd[1], bd[2], bd[3]};
-  const M4 none{};  // all clear
-  const M4 touching = (fl & static_cast<long>(kTouching)) != none;
-  const M4 bonded = (fl & static_cast<long>(kBonded)) != none;
-  const M4 broken = (fl & static_cast<long>(kBrokenBond)) != none;
+  // Mohr–Coulomb: a bond breaks beyond c A + Fn tan φ (scalar law); a frictional contact slides
   D4 tan_f, tan_r;
   if (K.nm == 1) {
     tan_f = bc(K.tan_fric[0]);
     tan_r = bc(K.tan_res[0]);
   } else {
-    double tf[4], tr[4];
+    alignas(32) double tf[4], tr[4];
     for (int l = 0; l < 4; ++l) {
       const std::size_t pair = static_cast<std::size_t>(K.material[ii[l]]) * K.nm +
                                static_cast<std::size_t>(K.material[jj[l]]);
       tf[l] = K.tan_fric[pair];
       tr[l] = K.tan_res[pair];
     }
-    tan_f = _mm256_loadu_pd(tf);
-    tan_r = _mm256_loadu_pd(tr);
+    tan_f = _mm256_load_pd(tf);
+    tan_r = _mm256_load_pd(tr);
   }
-  const __m128i bidx = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bd));
-  const D4 bmask = std::bit_cast<D4>(bonded);
-  const D4 fn_max = _mm256_mask_i32gather_pd(zero, K.bond_fn_max, bidx, bmask, 8);
   const D4 fs_coh = _mm256_mask_i32gather_pd(zero, K.bond_fs_coh, bidx, bmask, 8);
-  // Left to the scalar law: not touching (start, apart pair), tensile or shear break,
-  // D < 0 without a bond (end), sliding, re-bonding
   const D4 fs_max_b = fs_coh + fn * tan_f;
+  rare |= bonded & ((fs_max_b < zero) | (fs2 > fs_max_b * fs_max_b));
+  rare &= ~idle;
   const D4 fs_max_u = fn * (broken ? tan_r : tan_f);
-  M4 rare = ~touching | (bonded & ((-fn > fn_max) | (fs_max_b < zero) | (fs2 > fs_max_b * fs_max_b))) |
-            (~bonded & ((big_d < zero) | (fs2 > fs_max_u * fs_max_u))) |
-            (~bonded & ~broken & (dist2 >= rsum * rsum));
-  if (K.rebond) rare |= ~bonded & ~broken & (bond >= none) & (big_d > zero);
-  // Force on j, torques a n × (−F) on j and on i
+  const M4 sliding = ~bonded & ~idle & (fs2 > fs_max_u * fs_max_u);
+  if (_mm256_movemask_pd(std::bit_cast<D4>(sliding)) != 0) {
+    const D4 slide = sliding ? fs_max_u / vsqrt(fs2) : one;
+    fsx *= slide;
+    fsy *= slide;
+    fsz *= slide;
+  }
+  // Force on j, torques a n × (−F) on j and on i; zero for the idle lanes
   const D4 tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
-  store_vec3x4(K.f_out + k0, fn * nx + fsx, fn * ny + fsy, fn * nz + fsz);
-  store_vec3x4(K.tj_out + k0, -(arm_j * tqx), -(arm_j * tqy), -(arm_j * tqz));
-  store_vec3x4(K.ti_out + k0, -(arm_i * tqx), -(arm_i * tqy), -(arm_i * tqz));
-  _mm256_storeu_pd(K.fn_out + k0, fn);
-  store_vec3x4(K.shear + k0, rare ? sx0 : fsx, rare ? sy0 : fsy, rare ? sz0 : fsz);
-  // (flags and rest state of the common state do not change)
+  store_vec3x4(K.f_out + k0, idle ? zero : fn * nx + fsx, idle ? zero : fn * ny + fsy, idle ? zero : fn * nz + fsz);
+  store_vec3x4(K.tj_out + k0, idle ? zero : -(arm_j * tqx), idle ? zero : -(arm_j * tqy),
+               idle ? zero : -(arm_j * tqz));
+  store_vec3x4(K.ti_out + k0, idle ? zero : -(arm_i * tqx), idle ? zero : -(arm_i * tqy),
+               idle ? zero : -(arm_i * tqz));
+  _mm256_storeu_pd(K.fn_out + k0, idle ? zero : fn);
+  // The history of the common lanes (an idle lane keeps its zero history); flags and rest
+  // state do not change
+  const M4 keep = rare | idle;
+  store_vec3x4(K.shear + k0, keep ? sx0 : fsx, keep ? sy0 : fsy, keep ? sz0 : fsz);
   unsigned bits = static_cast<unsigned>(_mm256_movemask_pd(std::bit_cast<D4>(rare)));
   while (bits != 0) {
     scalar_contact(K, k0 + static_cast<std::size_t>(std::countr_zero(bits)), part);
