@@ -1,4 +1,5 @@
 // One DEM step as its list of stages, and the quasi-static equilibration loop.
+#include <algorithm>
 #include <limits>
 
 #include "dem/dem_internal.hpp"
@@ -20,10 +21,15 @@ EquilibriumReport equilibrate(const Model& model, State& state, const Equilibriu
     fail("equilibrate", "max_steps/min_steps", "a negative count", ">= 0");
   EquilibriumReport report;
   report.ratio = std::numeric_limits<double>::infinity();
-  // Step, checking the unbalanced-force ratio every check_interval steps
+  // Step, checking the unbalanced-force ratio every check_interval steps (from min_steps);
+  // the steps between two checks in one call (one parallel region per neighbour list)
+  const std::int64_t ci = settings.check_interval;
   while (report.steps < settings.max_steps) {
-    step(model, state);
-    ++report.steps;
+    std::int64_t next = (report.steps / ci + 1) * ci;
+    if (next < settings.min_steps) next = (settings.min_steps + ci - 1) / ci * ci;
+    const std::int64_t n = std::min(next, settings.max_steps) - report.steps;
+    steps(model, state, n);
+    report.steps += n;
     if (report.steps >= settings.min_steps && report.steps % settings.check_interval == 0) {
       report.ratio = unbalanced_force_ratio(model, state);
       if (report.ratio < settings.tolerance) {
