@@ -385,14 +385,16 @@ inline void store_vec3x4(Vec3* p, D4 x, D4 y, D4 z) {
 // Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
 // or frictional, sliding included) without a break or an end, or a plain pair that stays
 // apart. The other lanes are then redone by scalar_contact from their unchanged history.
-void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
+__attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
   const std::int32_t* ii = K.ci + k0;
   const std::int32_t* jj = K.cj + k0;
   const D4 zero = bc(0.0), one = bc(1.0), half = bc(0.5);
   // State of the 4 contacts
   const std::uint8_t* fb = K.flags + k0;
   const std::int32_t* bd = K.cbond + k0;
-  const M4 fl = {fb[0], fb[1], fb[2], fb[3]};
+  std::int32_t fl4;
+  std::memcpy(&fl4, fb, sizeof fl4);
+  const M4 fl = std::bit_cast<M4>(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(fl4)));
   const M4 none{};  // all clear
   const M4 touching = (fl & static_cast<long>(kTouching)) != none;
   const M4 bonded = (fl & static_cast<long>(kBonded)) != none;
@@ -524,6 +526,30 @@ inline D4 damp4(D4 a, D4 v, D4 lambda, D4 half_dt) {
 
 // particle_block() with `advance`, 4 lanes per vector (x, y, z, 0).
 void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
+  // (pointers in registers: the stores below cannot move them)
+  const Vec3* __restrict f_out = K.f_out;
+  const Vec3* __restrict ti_out = K.ti_out;
+  const Vec3* __restrict tj_out = K.tj_out;
+  const std::int32_t* __restrict offset = K.offset;
+  const std::int32_t* __restrict by_j_offset = K.by_j_offset;
+  const std::int32_t* __restrict by_j = K.by_j;
+  const Vec3* __restrict external = K.external;
+  const Vec3* __restrict x_ref = K.x_ref;
+  const double* __restrict radius = K.radius;
+  const double* __restrict inv_mass = K.inv_mass;
+  const double* __restrict inv_inertia = K.inv_inertia;
+  const double* __restrict mass = K.mass;
+  Vec3* __restrict force = K.force;
+  Vec3* __restrict torque = K.torque;
+  double* __restrict pk_x = K.pk_x;
+  double* __restrict pk_v = K.pk_v;
+  double* __restrict pk_w = K.pk_w;
+  Vec3* __restrict x = K.x;
+  Vec3* __restrict v = K.v;
+  Vec3* __restrict omega = K.omega;
+  const double max_ratio2 = K.max_ratio2, half_skin2 = K.half_skin2;
+  const bool has_gravity = K.has_gravity;
+  const int n_walls = K.n_walls;
   std::fill(part, part + 24, 0.0);
   double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
   const D4 zero = bc(0.0), dt = bc(K.lf.dt), half_dt = bc(K.lf.half_dt), lambda = bc(K.lf.lambda);
@@ -531,18 +557,18 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
   const D4 g = load3(K.g);
   for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
     D4 fp = zero, tp = zero;
-    for (std::int32_t kk = K.offset[p]; kk < K.offset[p + 1]; ++kk) {
+    for (std::int32_t kk = offset[p]; kk < offset[p + 1]; ++kk) {
       const auto k = static_cast<std::size_t>(kk);
-      fp -= load3(K.f_out[k]);
-      tp += load3(K.ti_out[k]);
+      fp -= load3(f_out[k]);
+      tp += load3(ti_out[k]);
     }
     // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
-    const double r = K.radius[p];
-    if (K.n_walls > 0) {
+    const double r = radius[p];
+    if (n_walls > 0) {
       alignas(32) double fw4[4] = {0.0, 0.0, 0.0, 0.0};
-      for (int q = 0; q < K.n_walls; ++q) {
+      for (int q = 0; q < n_walls; ++q) {
         const ActiveWall& w = K.walls[q];
-        const double pen = r - w.inward * (K.x[p][w.axis] - K.wall_state[w.index].position_m);
+        const double pen = r - w.inward * (x[p][w.axis] - K.wall_state[w.index].position_m);
         if (pen <= 0.0) continue;
         const double kw = wall_stiffness(*K.model, p);
         const double fw = kw * pen;
@@ -555,26 +581,26 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
       }
       fp += _mm256_load_pd(fw4);
     }
-    for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
-      const auto k = static_cast<std::size_t>(K.by_j[q]);
-      fp += load3(K.f_out[k]);
-      tp += load3(K.tj_out[k]);
+    for (std::int32_t q = by_j_offset[p]; q < by_j_offset[p + 1]; ++q) {
+      const auto k = static_cast<std::size_t>(by_j[q]);
+      fp += load3(f_out[k]);
+      tp += load3(tj_out[k]);
     }
-    fp += load3(K.external[p]);
-    if (K.has_gravity) fp += bc(K.mass[p]) * g;
-    store3(K.force[p], fp);
-    store3(K.torque[p], tp);
-    if (!(std::isfinite(norm2_3(fp)) && std::isfinite(norm2_3(tp)))) {
+    fp += load3(external[p]);
+    if (has_gravity) fp += bc(mass[p]) * g;
+    store3(force[p], fp);
+    store3(torque[p], tp);
+    if (!std::isfinite(norm2_3(fp) + norm2_3(tp))) {  // (both ≥ 0: finite iff each is)
       if (bad_force < 0.0) bad_force = static_cast<double>(p);
       continue;
     }
     // Leapfrog (the packed records: lane 3 of x holds R and stays, as a, v, ω are 0 there)
-    double* px = K.pk_x + 4 * p;
-    double* pv = K.pk_v + 4 * p;
-    double* pw = K.pk_w + 4 * p;
+    double* px = pk_x + 4 * p;
+    double* pv = pk_v + 4 * p;
+    double* pw = pk_w + 4 * p;
     const D4 v0 = _mm256_load_pd(pv), w0 = _mm256_load_pd(pw);
-    D4 a = fp * bc(K.inv_mass[p]);
-    D4 alpha = tp * bc(K.inv_inertia[p]);
+    D4 a = fp * bc(inv_mass[p]);
+    D4 alpha = tp * bc(inv_inertia[p]);
     if (damped) {
       a = damp4(a, v0, lambda, half_dt);
       alpha = damp4(alpha, w0, lambda, half_dt);
@@ -585,13 +611,13 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
     _mm256_store_pd(px, x1);
     _mm256_store_pd(pv, v1);
     _mm256_store_pd(pw, w1);
-    store3(K.x[p], x1);
-    store3(K.v[p], v1);
-    store3(K.omega[p], w1);
+    store3(x[p], x1);
+    store3(v[p], v1);
+    store3(omega[p], w1);
     // Health: finite, and no jump of more than a fraction of the radius in one step
-    if (!(norm2_3(dx) <= K.max_ratio2 * r * r && std::isfinite(norm2_3(w1))) && bad_motion < 0.0)
+    if (!(norm2_3(dx) <= max_ratio2 * r * r && std::isfinite(norm2_3(w1))) && bad_motion < 0.0)
       bad_motion = static_cast<double>(p);
-    if (norm2_3(x1 - load3(K.x_ref[p])) > K.half_skin2) moved = 1.0;
+    if (norm2_3(x1 - load3(x_ref[p])) > half_skin2) moved = 1.0;
   }
   part[kSlotMoved] = moved;
   part[kSlotBadForce] = bad_force;
@@ -681,9 +707,9 @@ bool any_block(const Kernel& K, std::size_t slot) {
 }
 
 // Crack records of the bonds broken in this step, in contact order (positions of the step).
-void record_cracks(const Model& model, State& s, const Kernel& K) {
-  for (std::size_t b = 0; b < K.nb; ++b) {
-    if (K.blk[b * kStride + kSlotBreaks] == 0.0) continue;
+void record_cracks_block(const Model& model, State& s, const Kernel& K, std::size_t b) {
+  if (K.blk[b * kStride + kSlotBreaks] == 0.0) return;
+  {
     for (std::size_t i = b * kBlock; i < block_end(K, b); ++i)
       for (std::int32_t kk = K.offset[i]; kk < K.offset[i + 1]; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
@@ -711,6 +737,10 @@ void record_cracks(const Model& model, State& s, const Kernel& K) {
         s.cracks.push_back(cr);
       }
   }
+}
+
+void record_cracks(const Model& model, State& s, const Kernel& K) {
+  for (std::size_t b = 0; b < K.nb; ++b) record_cracks_block(model, s, K, b);
 }
 
 // Wall totals of the step, in block order.
@@ -759,6 +789,31 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
     // One parallel region until the next rebuild: per step a contact pass, the cracks (rare),
     // a particle pass; the master ends step t − 1 (walls, clock) while the contacts of step t
     // run, which read neither. Every thread takes the same decisions from the block slots.
+    if (nt == 1) {
+      // One thread: one sweep per step over the blocks, each block's contacts then its
+      // particles (the pairs of block b are (i, j > i), i in b: they read no particle of an
+      // earlier block, and a particle of block b gets all its pairs from blocks ≤ b), so the
+      // contact results are used while still in cache. Same arithmetic as the two passes.
+      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
+      for (std::int64_t t = 0; t < todo; ++t) {
+        if (t > 0) finish_step(model, s, K);
+        for (std::size_t b = 0; b < K.nb; ++b) {
+          double* part = K.blk + b * kStride;
+          contact_block(K, b, part);
+          record_cracks_block(model, s, K, b);
+#ifdef DRILOS_DEM_SIMD
+          particle_block_simd(K, b, part);
+#else
+          particle_block(K, b, part, true);
+#endif
+        }
+        const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
+        moved = any_block(K, kSlotMoved);
+        taken = t + 1;
+        failed = bad;
+        if (bad || moved) break;
+      }
+    } else
 #pragma omp parallel num_threads(nt)
     {
 #pragma omp for schedule(static)
