@@ -433,7 +433,10 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
   const D4 mag2 = sx0 * sx0 + sy0 * sy0 + sz0 * sz0;
   const D4 fs_n = sx0 * nx + sy0 * ny + sz0 * nz;
   const D4 eps = mag2 > zero ? fs_n * fs_n / mag2 : zero;  // |Fs| = 0: nothing to turn
-  const D4 scale = eps < bc(1e-6) ? one + half * eps : (eps < one ? one / vsqrt(one - eps) : zero);
+  const M4 small = eps < bc(1e-6);
+  const D4 scale = _mm256_movemask_pd(std::bit_cast<D4>(small)) == 0xF
+                       ? one + half * eps  // (the usual case: no square root on the critical path)
+                       : (small ? one + half * eps : (eps < one ? one / vsqrt(one - eps) : zero));
   D4 fsx = (sx0 - fs_n * nx) * scale, fsy = (sy0 - fs_n * ny) * scale, fsz = (sz0 - fs_n * nz) * scale;
   const D4 th = bc(0.5 * K.dt) * (nx * (wxi + wxj) + ny * (wyi + wyj) + nz * (wzi + wzj));
   const D4 cx = ny * fsz - nz * fsy, cy = nz * fsx - nx * fsz, cz = nx * fsy - ny * fsx;

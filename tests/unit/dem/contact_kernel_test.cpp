@@ -151,22 +151,26 @@ TEST(ContactKernel, EveryContactMatchesAnIndependentEvaluationOfTheLaw) {
 TEST(ContactKernel, FusedStepsEqualTheStagesCalledOneByOne) {
   // steps() runs contact_forces and integrate in one parallel region; the same law called
   // stage by stage must give the same motion (up to rounding of fused multiply-adds)
-  Moving a = moving_packing(2);
-  Moving b = moving_packing(2);
-  steps(a.model, a.state, 30);
-  for (int q = 0; q < 30; ++q) {
-    update_neighbours(b.model, b.state);
-    contact_forces(b.model, b.state);
-    integrate(b.model, b.state);
-    apply_walls(b.model, b.state);
-    b.state.time_s += b.state.dt_s;
-    ++b.state.step;
+  // (1 thread: one sweep over the blocks; 2 threads: a contact pass then a particle pass)
+  for (int threads : {1, 2}) {
+    Moving a = moving_packing(threads);
+    Moving b = moving_packing(threads);
+    steps(a.model, a.state, 30);
+    for (int q = 0; q < 30; ++q) {
+      update_neighbours(b.model, b.state);
+      contact_forces(b.model, b.state);
+      integrate(b.model, b.state);
+      apply_walls(b.model, b.state);
+      b.state.time_s += b.state.dt_s;
+      ++b.state.step;
+    }
+    double dmax = 0.0;
+    for (std::size_t p = 0; p < a.model.n_particles; ++p)
+      dmax = std::max(dmax, (a.state.position[p] - b.state.position[p]).norm());
+    // positions ~1e-3 m: rounding differences are ~1e-19 m per step
+    EXPECT_LT(dmax, 1e-15) << threads << " threads";
+    EXPECT_EQ(a.state.step, b.state.step);
+    EXPECT_EQ(a.state.n_neighbour_rebuilds, b.state.n_neighbour_rebuilds);
+    EXPECT_GT(a.state.n_neighbour_rebuilds, 1);  // the list was rebuilt on the way
   }
-  double dmax = 0.0;
-  for (std::size_t p = 0; p < a.model.n_particles; ++p)
-    dmax = std::max(dmax, (a.state.position[p] - b.state.position[p]).norm());
-  // displacements over 30 steps are ~1e-3 m/s × 30 dt; rounding is ~1e-16 of positions ~1e-3 m
-  EXPECT_LT(dmax, 1e-15);
-  EXPECT_EQ(a.state.step, b.state.step);
-  EXPECT_EQ(a.state.n_neighbour_rebuilds, b.state.n_neighbour_rebuilds);
 }
