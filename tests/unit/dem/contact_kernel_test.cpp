@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "../../support/dem_scenes.hpp"
 #include "drilos/base/random.hpp"
@@ -53,7 +54,9 @@ Expected reference_contact(const Model& m, const State& s, std::size_t k) {
   fs -= c.ks[k] * s.dt_s * (vr - vr.dot(n) * n);
   // Coulomb cap of a frictional contact
   if (!bonded) {
-    const double cap = fn * std::tan(m.materials[0].friction_deg * M_PI / 180.0);
+    const double phi = std::min(m.materials[static_cast<std::size_t>(m.material[i])].friction_deg,
+                                m.materials[static_cast<std::size_t>(m.material[j])].friction_deg);
+    const double cap = fn * std::tan(phi * std::numbers::pi / 180.0);
     if (fs.norm() > cap) fs *= cap / fs.norm();
   }
   e.shear = fs;
@@ -68,7 +71,8 @@ struct Moving {
   State state;
 };
 
-Moving moving_packing(int threads) {
+// (two_materials: every other particle of a second material with a smaller friction angle)
+Moving moving_packing(int threads, bool two_materials = false) {
   test::BondedPackingSpec spec;
   spec.n_particles = 700;
   spec.seed = 5;
@@ -85,9 +89,16 @@ Moving moving_packing(int threads) {
   MaterialParams mat;
   mat.young_Pa = 6.7e6;
   mat.bond_strength_Pa = 1e9;  // no break
+  MaterialParams soft = mat;
+  soft.friction_deg = 18.0;
+  std::vector<MaterialParams> mats{mat};
+  if (two_materials) {
+    for (std::size_t q = 0; q < p.material.size(); ++q) p.material[q] = (q % 2 == 0) ? kMatrix : kCoating;
+    mats.push_back(soft);
+  }
   DemSettings set;
   set.n_threads = threads;
-  Moving mv{make_model(p, {mat}, set), {}};
+  Moving mv{make_model(p, mats, set), {}};
   mv.state = make_state(mv.model, p);
   test::walls_off(mv.state);
   Rng rng(11);
@@ -104,47 +115,50 @@ Moving moving_packing(int threads) {
 }  // namespace
 
 TEST(ContactKernel, EveryContactMatchesAnIndependentEvaluationOfTheLaw) {
-  Moving mv = moving_packing(1);
-  const State before = mv.state;
-  contact_forces(mv.model, mv.state);
-  const Contacts& c = mv.state.contacts;
-  ASSERT_EQ(c.size(), before.contacts.size());
-  double fmax = 0.0, tmax = 0.0;
-  std::vector<Expected> ref(c.size());
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    ref[k] = reference_contact(mv.model, before, k);
-    fmax = std::max(fmax, ref[k].force.norm());
-    tmax = std::max(tmax, ref[k].torque_j.norm());
-  }
-  ASSERT_GT(fmax, 0.0);
-  std::size_t n_bonded = 0, n_frictional = 0, n_sheared = 0;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const bool touching = c.flags[k] & kTouching;
-    ASSERT_EQ(touching, ref[k].touching) << "contact " << k;
-    if (!touching) continue;
-    ((c.flags[k] & kBonded) ? n_bonded : n_frictional) += 1;
-    if (ref[k].shear.norm() > 1e-3 * fmax) ++n_sheared;
-    EXPECT_LT((c.force[k] - ref[k].force).norm(), 1e-10 * fmax) << "contact " << k;
-    EXPECT_LT((c.shear_force[k] - ref[k].shear).norm(), 1e-10 * fmax) << "contact " << k;
-    EXPECT_LT((c.torque_j[k] - ref[k].torque_j).norm(), 1e-10 * tmax) << "contact " << k;
-  }
-  // The scene exercises both kinds of contact, with shear history, in hundreds of batches
-  EXPECT_GT(n_bonded, 1500u);
-  EXPECT_GT(n_frictional, 100u);
-  EXPECT_GT(n_sheared, 1000u);
-  // Resultants: Σ over contacts of the forces on j and the reactions on i (r × F torques)
-  std::vector<Vec3> f(mv.model.n_particles, Vec3::Zero()), t(mv.model.n_particles, Vec3::Zero());
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!ref[k].touching) continue;
-    const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
-    f[j] += ref[k].force;
-    f[i] -= ref[k].force;
-    t[j] += ref[k].torque_j;
-    t[i] += ref[k].torque_i;
-  }
-  for (std::size_t p = 0; p < mv.model.n_particles; ++p) {
-    EXPECT_LT((mv.state.force[p] - f[p]).norm(), 1e-10 * fmax) << "particle " << p;
-    EXPECT_LT((mv.state.torque[p] - t[p]).norm(), 1e-10 * tmax) << "particle " << p;
+  for (bool two_materials : {false, true}) {
+    SCOPED_TRACE(two_materials ? "two materials" : "one material");
+    Moving mv = moving_packing(1, two_materials);
+    const State before = mv.state;
+    contact_forces(mv.model, mv.state);
+    const Contacts& c = mv.state.contacts;
+    ASSERT_EQ(c.size(), before.contacts.size());
+    double fmax = 0.0, tmax = 0.0;
+    std::vector<Expected> ref(c.size());
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      ref[k] = reference_contact(mv.model, before, k);
+      fmax = std::max(fmax, ref[k].force.norm());
+      tmax = std::max(tmax, ref[k].torque_j.norm());
+    }
+    ASSERT_GT(fmax, 0.0);
+    std::size_t n_bonded = 0, n_frictional = 0, n_sheared = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const bool touching = c.flags[k] & kTouching;
+      ASSERT_EQ(touching, ref[k].touching) << "contact " << k;
+      if (!touching) continue;
+      ((c.flags[k] & kBonded) ? n_bonded : n_frictional) += 1;
+      if (ref[k].shear.norm() > 1e-3 * fmax) ++n_sheared;
+      EXPECT_LT((c.force[k] - ref[k].force).norm(), 1e-10 * fmax) << "contact " << k;
+      EXPECT_LT((c.shear_force[k] - ref[k].shear).norm(), 1e-10 * fmax) << "contact " << k;
+      EXPECT_LT((c.torque_j[k] - ref[k].torque_j).norm(), 1e-10 * tmax) << "contact " << k;
+    }
+    // The scene exercises both kinds of contact, with shear history, in hundreds of batches
+    EXPECT_GT(n_bonded, 1500u);
+    EXPECT_GT(n_frictional, 100u);
+    EXPECT_GT(n_sheared, 1000u);
+    // Resultants: Σ over contacts of the forces on j and the reactions on i (r × F torques)
+    std::vector<Vec3> f(mv.model.n_particles, Vec3::Zero()), t(mv.model.n_particles, Vec3::Zero());
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (!ref[k].touching) continue;
+      const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
+      f[j] += ref[k].force;
+      f[i] -= ref[k].force;
+      t[j] += ref[k].torque_j;
+      t[i] += ref[k].torque_i;
+    }
+    for (std::size_t p = 0; p < mv.model.n_particles; ++p) {
+      EXPECT_LT((mv.state.force[p] - f[p]).norm(), 1e-10 * fmax) << "particle " << p;
+      EXPECT_LT((mv.state.torque[p] - t[p]).norm(), 1e-10 * tmax) << "particle " << p;
+    }
   }
 }
 
