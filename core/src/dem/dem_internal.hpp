@@ -56,7 +56,8 @@ inline double wall_stiffness(const Model& model, std::size_t p) {
 
 // Leapfrog step of one particle with Cundall's local damping (integrate.cpp documents the
 // scheme): a = F / m, a_k ← a_k (1 − λ sign(a_k (v_k + a_k dt / 2))), v += a dt, x += v dt,
-// the same for ω with T / I. Returns |dx|² [m²] and whether ω stayed finite.
+// the same for ω with T / I. Returns false on runaway motion (|dx|² > max_dx2 [m²]) or a
+// non-finite ω.
 struct Leapfrog {
   double dt, half_dt, lambda;
 };

@@ -228,8 +228,8 @@ struct State {
   // Scratch buffers (sized by make_state, never saved)
   std::vector<double> scratch_block;   // per-block partial reductions
   std::vector<std::int32_t> scratch_int;
-  std::vector<double> scratch_pack;    // particles packed for the contact kernel: per particle
-                                       // (x, y, z, R), v (x, y, z, 0), ω (x, y, z, 0)
+  std::vector<double> scratch_pack;    // particles packed for the contact kernel, 32-byte
+                                       // records: (x, y, z, R), then (v, 0), then (ω, 0) blocks
   Contacts contacts_back;              // the previous list during a rebuild
   CellGrid grid;
 };
