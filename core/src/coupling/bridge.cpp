@@ -13,6 +13,7 @@
 #include <string>
 
 #include "drilos/base/error.hpp"
+#include "pore/brent.hpp"
 
 namespace drilos::core {
 namespace {
@@ -38,11 +39,14 @@ constexpr std::array<double, 8> kGlW = {0.1894506104550685, 0.1826034150449236,
 // x = ∫₀^ψk y cos ψ / sqrt(cos²ψ + t φ) dψ, with φ = F/(π γ R*) = 2 n + t n² and
 // y(ψ) = φ / (cos ψ + sqrt(cos²ψ + t φ)) (root of t y² + 2 y cos ψ − φ = 0, cancellation-free).
 double ly_axial(double psi_k, double t, double phi) {
+  // Nodes ψ = h (1 ± x_i), h = ψk / 2: cos ψ = cos h cos(h x_i) ∓ sin h sin(h x_i), one
+  // sin/cos pair per node pair instead of two cosines
   double sum = 0.0;
   const double half = 0.5 * psi_k;
+  const double ch = std::cos(half), sh = std::sin(half);
   for (std::size_t i = 0; i < kGlX.size(); ++i) {
-    for (const double sgn : {-1.0, 1.0}) {
-      const double c = std::cos(half * (1.0 + sgn * kGlX[i]));
+    const double cx = std::cos(half * kGlX[i]), sx = std::sin(half * kGlX[i]);
+    for (const double c : {ch * cx + sh * sx, ch * cx - sh * sx}) {  // cos(h(1 − x)), cos(h(1 + x))
       const double q = std::sqrt(c * c + t * phi);
       sum += kGlW[i] * (phi / (c + q)) * c / q;
     }
@@ -58,13 +62,16 @@ struct LyShape {
 
 // Bridge of neck radius n: tangency y = a_k cos ψ_k with the first integral gives
 // cos²ψ_k = φ / (2 a_k + t a_k²); sphere k's centre lies x_k + a_k sin ψ_k from the neck.
+// Equal spheres share ψ and the quadrature.
 LyShape ly_shape(double n, double t, double a1, double a2) {
   const double phi = 2.0 * n + t * n * n;
   const double c1 = std::min(1.0, std::sqrt(phi / (2.0 * a1 + t * a1 * a1)));
+  const double p1 = std::acos(c1);
+  const double half_1 = ly_axial(p1, t, phi) + a1 * std::sin(p1);
+  if (a1 == a2) return {2.0 * half_1 - a1 - a2, p1, p1};
   const double c2 = std::min(1.0, std::sqrt(phi / (2.0 * a2 + t * a2 * a2)));
-  const double p1 = std::acos(c1), p2 = std::acos(c2);
-  const double centres = ly_axial(p1, t, phi) + a1 * std::sin(p1) +
-                         ly_axial(p2, t, phi) + a2 * std::sin(p2);
+  const double p2 = std::acos(c2);
+  const double centres = half_1 + ly_axial(p2, t, phi) + a2 * std::sin(p2);
   return {centres - a1 - a2, p1, p2};
 }
 
@@ -73,48 +80,77 @@ struct LyPeak {
   double gap;   // rupture distance [R*]
 };
 
-// Turning point of gap(n): largest gap over the neck radius, scan in log n then golden section.
-LyPeak ly_peak(double t, double a1, double a2) {
+// Scan of gap(n) in log n on [1e-7, 1 − 1e-9] × min(a1, a2).
+constexpr int kScan = BridgeSolver::kScan;
+double scan_log_neck(int i, double lmin, double lmax) { return lmin + (lmax - lmin) * i / (kScan - 1); }
+
+// Turning point of gap(n): largest gap over the neck radius, scan in log n then Brent's
+// parabolic search between the best scan point's neighbours. If `stable` is given, it
+// receives the stable branch as a table (peak, scan points right of it, the capped neck
+// min(a1, a2)(1 − 1e-12)) of decreasing gaps, the brackets of ly_bridge.
+LyPeak ly_peak(double t, double a1, double a2, BridgeSolver::StableBranch* stable = nullptr) {
   const double n_max = std::min(a1, a2);
-  constexpr int kScan = 48;
   const double lmin = std::log(1e-7 * n_max), lmax = std::log(n_max * (1.0 - 1e-9));
+  std::array<double, kScan> g_scan{};
   int best = 0;
-  double gbest = kMinusInf;
   for (int i = 0; i < kScan; ++i) {
-    const double g = ly_shape(std::exp(lmin + (lmax - lmin) * i / (kScan - 1)), t, a1, a2).gap;
-    if (g > gbest) { gbest = g; best = i; }
+    g_scan[static_cast<std::size_t>(i)] = ly_shape(std::exp(scan_log_neck(i, lmin, lmax)), t, a1, a2).gap;
+    if (g_scan[static_cast<std::size_t>(i)] > g_scan[static_cast<std::size_t>(best)]) best = i;
   }
-  double lo = lmin + (lmax - lmin) * std::max(best - 1, 0) / (kScan - 1);
-  double hi = lmin + (lmax - lmin) * std::min(best + 1, kScan - 1) / (kScan - 1);
-  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = hi - phi * (hi - lo), b = lo + phi * (hi - lo);
-  double ga = ly_shape(std::exp(a), t, a1, a2).gap, gb = ly_shape(std::exp(b), t, a1, a2).gap;
-  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
-    if (ga > gb) { hi = b; b = a; gb = ga; a = hi - phi * (hi - lo); ga = ly_shape(std::exp(a), t, a1, a2).gap; }
-    else         { lo = a; a = b; ga = gb; b = lo + phi * (hi - lo); gb = ly_shape(std::exp(b), t, a1, a2).gap; }
+  const double lo = scan_log_neck(std::max(best - 1, 0), lmin, lmax);
+  const double hi = scan_log_neck(std::min(best + 1, kScan - 1), lmin, lmax);
+  const double l_best = scan_log_neck(best, lmin, lmax), g_best = g_scan[static_cast<std::size_t>(best)];
+  const auto gap_of = [&](double l) { return ly_shape(std::exp(l), t, a1, a2).gap; };
+  const solver_detail::Maximum m = solver_detail::brent_maximum(gap_of, lo, hi, l_best, g_best, 1e-10, 1e-12, 100);
+  const LyPeak peak = m.value >= g_best ? LyPeak{std::exp(m.x), m.value} : LyPeak{std::exp(l_best), g_best};
+  if (stable) {
+    auto& s = *stable;
+    s.size = 0;
+    s.neck[0] = peak.neck;
+    s.gap[0] = peak.gap;
+    s.size = 1;
+    for (int i = best + 1; i < kScan; ++i) {
+      const double n = std::exp(scan_log_neck(i, lmin, lmax));
+      if (!(n > peak.neck)) continue;
+      s.neck[static_cast<std::size_t>(s.size)] = n;
+      s.gap[static_cast<std::size_t>(s.size)] = g_scan[static_cast<std::size_t>(i)];
+      ++s.size;
+    }
+    const double n_cap = n_max * (1.0 - 1e-12);
+    s.neck[static_cast<std::size_t>(s.size)] = n_cap;
+    s.gap[static_cast<std::size_t>(s.size)] = ly_shape(n_cap, t, a1, a2).gap;
+    ++s.size;
   }
-  const double n = std::exp(0.5 * (lo + hi));
-  const double g = ly_shape(n, t, a1, a2).gap;
-  return g >= gbest ? LyPeak{n, g}
-                    : LyPeak{std::exp(lmin + (lmax - lmin) * best / (kScan - 1)), gbest};
+  return peak;
 }
 
-// Stable bridge at `gap` ≤ rupture: gap(n) decreases on [n_peak, min(a1, a2)]; bisection.
-PendularBridge ly_bridge(double gap, double t, double a1, double a2, const LyPeak& peak) {
+// Stable bridge at `gap` ≤ rupture: gap(n) decreases on [n_peak, min(a1, a2)]; Brent's root
+// search in the table interval holding `gap` (to 1e-13 of the neck radius). A bridge wider
+// than the smaller sphere's equator at this gap is capped there.
+PendularBridge ly_bridge(double gap, double t, double a1, double a2, const LyPeak& peak,
+                         const BridgeSolver::StableBranch& stable) {
   PendularBridge b;
   if (gap > peak.gap) return b;
-  double lo = peak.neck, hi = std::min(a1, a2) * (1.0 - 1e-12);
-  // A bridge wider than the smaller sphere's equator at this gap is capped there.
-  if (ly_shape(hi, t, a1, a2).gap < gap) {
-    for (int it = 0; it < 100 && hi - lo > 1e-13 * hi; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (ly_shape(mid, t, a1, a2).gap > gap) lo = mid; else hi = mid;
-    }
-  } else {
-    lo = hi;
+  const int last = stable.size - 1;
+  double n = stable.neck[static_cast<std::size_t>(last)];
+  LyShape s{};
+  bool have_shape = false;
+  if (stable.gap[static_cast<std::size_t>(last)] < gap) {
+    // First table interval whose far end is below the gap: gap(lo) ≥ gap > gap(hi)
+    int k = 0;
+    while (k + 1 < last && !(stable.gap[static_cast<std::size_t>(k + 1)] < gap)) ++k;
+    const double lo = stable.neck[static_cast<std::size_t>(k)], hi = stable.neck[static_cast<std::size_t>(k + 1)];
+    double last_n = 0.0;
+    const auto residual = [&](double x) {
+      s = ly_shape(x, t, a1, a2);
+      last_n = x;
+      return s.gap - gap;
+    };
+    n = solver_detail::brent_root(residual, lo, hi, stable.gap[static_cast<std::size_t>(k)] - gap,
+                                  stable.gap[static_cast<std::size_t>(k + 1)] - gap, 1e-13 * hi, 100);
+    have_shape = last_n == n;
   }
-  const double n = 0.5 * (lo + hi);
-  const LyShape s = ly_shape(n, t, a1, a2);
+  if (!have_shape) s = ly_shape(n, t, a1, a2);
   b.exists = true;
   b.neck_radius = n;
   b.force = kPi * (2.0 * n + t * n * n);  // F/(γ R*) = π φ
@@ -276,11 +312,11 @@ const BridgeSolver::Entry& BridgeSolver::entry(double r1, double r2) {
   // New pair of radii: its rupture distance at this suction [R*]
   const double rs = bridge_effective_radius(r1, r2);
   const double t = suction_ * rs / gamma_;
-  Entry e{r1, r2, 0.0, 0.0};
+  Entry e{r1, r2, 0.0, 0.0, {}};
   if (law_ == BridgeLaw::toroidal) {
     e.rupture = torus_rupture(t, r1 / rs, r2 / rs);
   } else {
-    const LyPeak p = ly_peak(t, r1 / rs, r2 / rs);
+    const LyPeak p = ly_peak(t, r1 / rs, r2 / rs, &e.stable);
     e.rupture = p.gap;
     e.neck_at_rupture = p.neck;
   }
@@ -305,7 +341,7 @@ PendularBridge BridgeSolver::operator()(double r1, double r2, double gap) {
     b = torus_bridge(g, t, r1 / rs, r2 / rs);
     b.rupture_distance = e.rupture;
   } else {
-    b = ly_bridge(g, t, r1 / rs, r2 / rs, LyPeak{e.neck_at_rupture, e.rupture});
+    b = ly_bridge(g, t, r1 / rs, r2 / rs, LyPeak{e.neck_at_rupture, e.rupture}, e.stable);
   }
   if (swapped) std::swap(b.filling_angle_1, b.filling_angle_2);
   return to_si(b, rs, gamma_);

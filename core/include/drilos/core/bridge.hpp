@@ -19,6 +19,7 @@
 //    pc R*/γ ≥ 5; it underestimates the rupture distance by up to 20 %.
 // Both give F → 2π γ R* at contact for small bridges, R* = 2 R1 R2 / (R1 + R2).
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -57,8 +58,17 @@ class BridgeSolver {
   PendularBridge operator()(double r1, double r2, double gap);
   double suction() const { return suction_; }
 
+  // Laplace–Young: gap(neck) on the stable branch, a table of brackets for the neck solve
+  // (internal; in units of R*).
+  static constexpr int kScan = 48;
+  struct StableBranch {
+    int size = 0;
+    std::array<double, kScan + 1> neck{};  // increasing
+    std::array<double, kScan + 1> gap{};   // decreasing
+  };
+
  private:
-  struct Entry { double r1, r2, rupture, neck_at_rupture; };
+  struct Entry { double r1, r2, rupture, neck_at_rupture; StableBranch stable; };
   const Entry& entry(double r1, double r2);
   double suction_, gamma_;
   BridgeLaw law_;
