@@ -201,6 +201,9 @@ InvasionReport invade(const PoreGraph& g, DrainageState& st, double pc, const Dr
 }
 
 InvasionReport invade(const PoreNetwork& net, DrainageState& st, double pc, const DrainageSettings& s) {
+  if (!net.has_throat_radii)
+    fail("", "invade", "a network built without throat entry radii (compute_throat_radii = false)",
+         "a network built with compute_throat_radii = true");
   return invade(graph_of(net), st, pc, s);
 }
 

@@ -7,6 +7,7 @@
 // and MS-P entry radii) → CSR adjacency.
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -483,8 +484,11 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
   net.throat_vertex.resize(n_throats);
-  net.throat_radius.assign(n_throats, 0.0);
-  net.throat_entry_radius.assign(n_throats, 0.0);
+  const bool with_radii = settings.compute_throat_radii;
+  const double no_radius = with_radii ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  net.has_throat_radii = with_radii;
+  net.throat_radius.assign(n_throats, no_radius);
+  net.throat_entry_radius.assign(n_throats, no_radius);
   net.throat_area.assign(n_throats, 0.0);
   net.throat_normal.assign(n_throats, Vec3::UnitZ());
   net.throat_length.assign(n_throats, 0.0);
@@ -497,17 +501,19 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
 #pragma omp parallel for schedule(dynamic, 256) if (par)
   for (std::int32_t t = 0; t < n_throats; ++t) {
-    const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, true);
+    const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, with_radii);
     const Vec3 d = net.pore_centre[net.throat_pores[t][1]] - net.pore_centre[net.throat_pores[t][0]];
     net.throat_length[t] = d.norm();
     if (fg.closed) continue;
     net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
     net.throat_area[t] = fg.area;
     throat_sector[t] = fg.sector;
-    const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
-                                                   settings.msp_rel_tolerance, settings.msp_max_iterations);
-    net.throat_radius[t] = radii_t.inscribed;
-    net.throat_entry_radius[t] = radii_t.entry;
+    if (with_radii) {
+      const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
+                                                     settings.msp_rel_tolerance, settings.msp_max_iterations);
+      net.throat_radius[t] = radii_t.inscribed;
+      net.throat_entry_radius[t] = radii_t.entry;
+    }
     if (settings.compute_force_factors) {
       const double lsum = fg.line[0] + fg.line[1] + fg.line[2];
       if (lsum > 0.0)

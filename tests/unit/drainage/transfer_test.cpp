@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "../../support/random_packing.hpp"
+#include "drilos/base/error.hpp"
 #include "drilos/core/drainage.hpp"
 
 using namespace drilos::core;
@@ -77,6 +79,38 @@ TEST(PhaseTransfer, SmallParticleMotionKeepsTheSaturationAndTheReservoirs) {
     const auto r = invade(net2, st2, pc, s);
     EXPECT_LE(r.saturation, last + 1e-15);
     last = r.saturation;
+  }
+}
+
+// A rebuild for the fluid forces only (no throat radii, as during an equilibration) carries
+// the same phases and gives the same forces as a full rebuild; invasion refuses it.
+TEST(PhaseTransfer, ForcesOnlyRebuildGivesTheFullRebuildsPhasesAndForcesButCannotBeInvaded) {
+  const auto d = drained_to(1500.0);
+  const DrainageSettings s;
+  const auto& pk = packing();
+  drilos::Rng rng(5);
+  auto moved = pk.position;
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      moved[i][a] = std::clamp(moved[i][a] + 0.05 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[a], pk.box_hi[a]);
+  PoreNetworkSettings forces_only;
+  forces_only.compute_throat_radii = false;
+  const auto full = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi);
+  const auto lean = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi, forces_only);
+  auto st_full = transfer_state(d.net, d.state, full, s);
+  auto st_lean = transfer_state(d.net, d.state, lean, s);
+  EXPECT_EQ(st_full.phase, st_lean.phase);
+  EXPECT_EQ(st_full.trapped, st_lean.trapped);
+  std::vector<Vec3> f_full, f_lean;
+  fluid_forces(full, st_full, f_full);
+  fluid_forces(lean, st_lean, f_lean);
+  ASSERT_EQ(f_full.size(), f_lean.size());
+  for (std::size_t i = 0; i < f_full.size(); ++i) EXPECT_EQ(f_full[i], f_lean[i]) << "particle " << i;
+  try {
+    invade(lean, st_lean, 2000.0, s);
+    ADD_FAILURE() << "invade accepted a network without entry radii";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("compute_throat_radii"), std::string::npos) << e.what();
   }
 }
 

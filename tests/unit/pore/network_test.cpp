@@ -187,6 +187,34 @@ TEST(PoreNetwork, DeterministicAndIndependentOfThreading) {
   EXPECT_EQ(a.throat_area, b.throat_area);
 }
 
+// A build without throat radii (fluid forces only) has exactly the full build's mesh,
+// geometry and force factors, and marks its radii as missing.
+TEST(PoreNetwork, BuildWithoutThroatRadiiKeepsEveryForceFactorAndMarksTheRadiiMissing) {
+  const auto& pk = packing();
+  PoreNetworkSettings forces_only;
+  forces_only.compute_throat_radii = false;
+  const auto a = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi, forces_only);
+  const auto& b = network();
+  ASSERT_EQ(a.n_pores(), b.n_pores());
+  ASSERT_EQ(a.n_throats(), b.n_throats());
+  EXPECT_TRUE(b.has_throat_radii);
+  EXPECT_FALSE(a.has_throat_radii);
+  EXPECT_EQ(a.pore_vertex, b.pore_vertex);
+  EXPECT_EQ(a.pore_volume, b.pore_volume);
+  EXPECT_EQ(a.pore_radius, b.pore_radius);
+  EXPECT_EQ(a.throat_pores, b.throat_pores);
+  EXPECT_EQ(a.throat_area, b.throat_area);
+  EXPECT_EQ(a.throat_normal, b.throat_normal);
+  EXPECT_EQ(a.throat_meniscus_area, b.throat_meniscus_area);
+  EXPECT_EQ(a.pore_wall_area, b.pore_wall_area);
+  for (std::int32_t p = 0; p < a.n_pores(); ++p)
+    for (int v = 0; v < 4; ++v) EXPECT_EQ(a.pore_force_factor[p][v], b.pore_force_factor[p][v]);
+  for (std::int32_t t = 0; t < a.n_throats(); ++t) {
+    EXPECT_TRUE(std::isnan(a.throat_radius[t]));
+    EXPECT_TRUE(std::isnan(a.throat_entry_radius[t]));
+  }
+}
+
 TEST(PoreNetwork, HiddenSphereIsReportedAndGetsNoForce) {
   // A small sphere deep inside a big one has no power cell
   std::vector<Vec3> pos = {Vec3(0.5, 0.5, 0.5), Vec3(0.52, 0.5, 0.5), Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.8, 0.8),

@@ -47,6 +47,11 @@ struct PoreNetworkSettings {
   int msp_max_iterations = 200;
   // Precompute the fluid force factors (pressure_forces, meniscus_forces).
   bool compute_force_factors = true;
+  // Inscribed and MS-P entry radii of the throats (throat_radius, throat_entry_radius), about
+  // 40 % of a build. Only invasion and the throat observables need them: a network rebuilt
+  // for the fluid forces alone (e.g. during a mechanical equilibration) may skip them; its
+  // radii are then NaN, has_throat_radii is false and invade() refuses it.
+  bool compute_throat_radii = true;
   // OpenMP over pores/throats for the geometry (results do not depend on the thread count).
   bool parallel_geometry = true;
 };
@@ -73,6 +78,7 @@ struct PoreNetwork {
   std::vector<std::array<std::int32_t, 3>> throat_vertex;  // particle index or face_vertex_id()
   std::vector<double> throat_radius;        // [m] inscribed (Apollonius) circle; 0 if closed
   std::vector<double> throat_entry_radius;  // [m] MS-P meniscus radius, θ = 0; 0 if closed
+  bool has_throat_radii = true;             // false: built with compute_throat_radii = false (NaN radii)
   std::vector<double> throat_area;          // [m²] void area of the facet (≥ 0)
   std::vector<Vec3> throat_normal;          // unit normal, from throat_pores[0] to [1]
   std::vector<double> throat_length;        // [m] distance between the two pore centres
