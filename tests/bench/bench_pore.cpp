@@ -78,8 +78,10 @@ int main(int argc, char** argv) {
 
   // (b) What the coupled loop adds per step: rebuild the mesh from moved particles and
   // transfer the phases
-  Acc rebuild, transfer;
-  double w_tri = 0, w_pore = 0, w_throat = 0;
+  Acc rebuild, transfer, lean_rebuild, lean_transfer;
+  double w_tri = 0, w_pore = 0, w_throat = 0, wl_tri = 0, wl_pore = 0, wl_throat = 0;
+  PoreNetworkSettings forces_only;  // rebuilds during an equilibration: no throat radii
+  forces_only.compute_throat_radii = false;
   {
     auto cur = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
     auto cst = saturated_state(cur, s);
@@ -97,6 +99,16 @@ int main(int argc, char** argv) {
       w_tri += next.timings.triangulation;
       w_pore += next.timings.pore_geometry;
       w_throat += next.timings.throat_geometry;
+      Timer t3;
+      const auto lean = build_pore_network(pos, pk.radius, pk.box_lo, pk.box_hi, forces_only);
+      lean_rebuild.add(t3);
+      wl_tri += lean.timings.triangulation;
+      wl_pore += lean.timings.pore_geometry;
+      wl_throat += lean.timings.throat_geometry;
+      Timer t4;
+      const auto lean_st = transfer_state(cur, cst, lean, s);
+      lean_transfer.add(t4);
+      if (lean_st.phase.size() != static_cast<std::size_t>(lean.n_pores())) return 1;
       Timer t2;
       cst = transfer_state(cur, cst, next, s);
       transfer.add(t2);
@@ -108,6 +120,11 @@ int main(int argc, char** argv) {
   std::printf("    rebuilds                               %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
               rebuild.cpu, rebuild.wall, w_tri, w_pore, w_throat);
   std::printf("    phase transfer                         %8.4f  %8.4f\n", transfer.cpu, transfer.wall);
+  std::printf("    forces-only rebuilds (no throat radii) %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
+              lean_rebuild.cpu, lean_rebuild.wall, wl_tri, wl_pore, wl_throat);
+  std::printf("    their phase transfer                   %8.4f  %8.4f\n", lean_transfer.cpu, lean_transfer.wall);
+  std::printf("    per rebuild + transfer: full %.2f ms CPU, forces-only %.2f ms CPU\n",
+              1e3 * (rebuild.cpu + transfer.cpu) / n_steps, 1e3 * (lean_rebuild.cpu + lean_transfer.cpu) / n_steps);
   std::printf("    pore-network share of a coupled run    %8.4f CPU s = %.1f %% of the %.1f s target (115 s / 10)\n",
               share_cpu, 100.0 * share_cpu / target_total_s, target_total_s);
 

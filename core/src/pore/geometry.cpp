@@ -7,7 +7,7 @@
 // angle 0): for a trial meniscus radius r the non-wetting region is the void area minus three
 // wetted corners, each bounded by an arc of radius r tangent to two circles; the entry radius
 // solves pc A_NW = γ (L_NW + L_NS) with pc = γ / r, i.e. f(r) = L_NW + L_NS − A_NW / r = 0,
-// found by bisection between half the widest gap and the inscribed radius.
+// bracketed between half the widest gap and the inscribed radius (safeguarded secant).
 #include "pore/geometry.hpp"
 
 #include <algorithm>
@@ -149,6 +149,86 @@ double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
   return l_nw + l_ns - a_nw / r;
 }
 
+// Root of the MS-P balance in [lo, hi], f(lo) < 0 < f(hi), to `tol` [m].
+//
+// Spheres only: search in s = sqrt(r − lo). At r = lo the widest corner's meniscus closes
+// and the balance has a square-root branch point; it is smooth in s. Secant steps through
+// the last two iterates while they stay inside the bracket [a, b] (which always holds the
+// root), bisection otherwise; stops when the next step changes r by less than `tol`
+// (superlinear convergence: the error is then far below it) or the bracket is below it,
+// and returns that next iterate. ~3 evaluations instead of ~10 for Illinois below.
+double secant_root(const Facet2& f, double void_area, double lo, double hi, double f_lo, double f_hi,
+                   double tol, int max_iterations) {
+  double a = 0.0, b = std::sqrt(hi - lo);
+  double s_prev = a, f_prev = f_lo, s_last = b, f_last = f_hi;
+  auto next_point = [&] {
+    double t = f_last != f_prev ? s_last - f_last * (s_last - s_prev) / (f_last - f_prev) : 0.5 * (a + b);
+    if (!(t > a && t < b)) t = 0.5 * (a + b);
+    return t;
+  };
+  double s_x = next_point();
+  double x = lo + s_x * s_x;
+  for (int it = 0; it < max_iterations; ++it) {
+    const double fx = msp_balance(f, void_area, x);
+    if (fx == 0.0) break;
+    (fx < 0.0 ? a : b) = s_x;
+    s_prev = s_last;
+    f_prev = f_last;
+    s_last = s_x;
+    f_last = fx;
+    const double s_next = next_point();
+    const double x_next = lo + s_next * s_next;
+    const bool done = std::abs(x_next - x) <= tol || (b - a) * (b + a) <= tol;
+    s_x = s_next;
+    x = x_next;
+    if (done) break;
+  }
+  return x;
+}
+
+// With a wall circle (radius ~1e4 × the facet) the balance carries cancellation noise far
+// above `tol` near the root, so any root search only finds some sign change inside the
+// noise band; this one is kept as it was (regula falsi with the Illinois modification,
+// bisection when the secant point leaves the bracket) so that wall throats keep their
+// entry radii. It stops at the first iterate within `tol` of the previous one, returned
+// without evaluating the balance there (it would only confirm it).
+double illinois_root(const Facet2& f, double void_area, double lo, double hi, double f_lo, double f_hi,
+                     double tol, int max_iterations) {
+  double a = lo, b = hi, fa = f_lo, fb = f_hi, x = 0.5 * (lo + hi), x_prev = hi;
+  auto secant = [&] {
+    const double s = (a * fb - b * fa) / (fb - fa);
+    return s > a && s < b ? s : 0.5 * (a + b);
+  };
+  int side = 0;
+  bool have_next = false;
+  double x_next = x;
+  for (int it = 0; it < max_iterations; ++it) {
+    x = have_next ? x_next : secant();
+    const double fx = msp_balance(f, void_area, x);
+    if (fx == 0.0) break;
+    if (fx < 0.0) {
+      a = x;
+      fa = fx;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = x;
+      fb = fx;
+      if (side == +1) fa *= 0.5;
+      side = +1;
+    }
+    if (b - a <= tol || std::abs(x - x_prev) <= tol) break;
+    x_prev = x;
+    x_next = secant();
+    have_next = true;
+    if (it + 1 < max_iterations && std::abs(x_next - x) <= tol) {
+      x = x_next;
+      break;
+    }
+  }
+  return x;
+}
+
 }  // namespace
 
 double lens_area(double d, double a, double b) {
@@ -163,7 +243,7 @@ double lens_area(double d, double a, double b) {
 double angle_between(const Vec3& u, const Vec3& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
 
 ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 3>& r,
-                         double rel_tolerance, int max_iterations) {
+                         double rel_tolerance, int max_iterations, bool noisy) {
   ThroatRadii out;
   const Facet2 f = to_plane(c, r);
   // Widest gap between two circles of the facet
@@ -182,48 +262,28 @@ ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 
   // Void area without lens corrections (they cancel between void and corners in A_NW)
   double void_area = f.area;
   for (int k = 0; k < 3; ++k) void_area -= 0.5 * f.r[k] * f.r[k] * f.theta[k];
-  // Bisection bracket [half the widest gap, inscribed radius]
+  // Bracket [half the widest gap, inscribed radius]
   double lo = std::max(0.5 * g_max, 1e-9 * r_ins);
   double hi = r_ins;
   if (lo >= hi) {
     out.entry = hi;
     return out;
   }
+  // Root below the bracket: wide open facet, the gap rules
   const double f_lo = msp_balance(f, void_area, lo);
-  const double f_hi = msp_balance(f, void_area, hi);
-  if (!(f_lo < 0.0)) {  // root below the bracket: wide open facet, the gap rules
+  if (!(f_lo < 0.0)) {
     out.entry = g_max > 0.0 ? lo : 0.0;
     return out;
   }
-  if (!(f_hi > 0.0)) {  // root above: the inscribed circle rules
+  // Root above: the inscribed circle rules
+  const double f_hi = msp_balance(f, void_area, hi);
+  if (!(f_hi > 0.0)) {
     out.entry = hi;
     return out;
   }
-  // Bracketed root search: regula falsi with the Illinois modification (superlinear, ~8
-  // evaluations instead of ~35 bisections for 1e-10), falling back to a bisection step
-  // whenever the secant point leaves the bracket; the bracket always holds the root
-  double a = lo, b = hi, fa = f_lo, fb = f_hi, x = 0.5 * (lo + hi), x_prev = hi;
-  int side = 0;
-  for (int it = 0; it < max_iterations; ++it) {
-    x = (a * fb - b * fa) / (fb - fa);
-    if (!(x > a && x < b)) x = 0.5 * (a + b);
-    const double fx = msp_balance(f, void_area, x);
-    if (fx == 0.0) break;
-    if (fx < 0.0) {
-      a = x;
-      fa = fx;
-      if (side == -1) fb *= 0.5;
-      side = -1;
-    } else {
-      b = x;
-      fb = fx;
-      if (side == +1) fa *= 0.5;
-      side = +1;
-    }
-    if (b - a <= rel_tolerance * r_ins || std::abs(x - x_prev) <= rel_tolerance * r_ins) break;
-    x_prev = x;
-  }
-  out.entry = x;
+  const double tol = rel_tolerance * r_ins;
+  out.entry = noisy ? illinois_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations)
+                    : secant_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations);
   return out;
 }
 

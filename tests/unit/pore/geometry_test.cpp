@@ -100,6 +100,32 @@ TEST(EntryPressure, EntryRadiusLiesBetweenHalfGapAndInscribedRadius) {
   }
 }
 
+// The default tolerance (1e-10 of the inscribed radius) holds: the MS-P root agrees with
+// a solve to 1e-15 on random facets of gapped, touching and overlapping spheres.
+TEST(EntryPressure, DefaultToleranceRootAgreesWithATightSolveWithinOneInTenBillion) {
+  drilos::Rng rng(12);
+  int interior = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::array<double, 3> r;
+    for (int k = 0; k < 3; ++k) r[k] = rng.uniform(0.3, 1.0);
+    // Sides from overlapping (−5 %) to gaps of 20 % of the radius sum
+    auto side = [&](int i, int j) { return (r[i] + r[j]) * rng.uniform(0.95, 1.2); };
+    const double d01 = side(0, 1), d02 = side(0, 2), d12 = side(1, 2);
+    if (d12 >= d01 + d02 || d01 >= d02 + d12 || d02 >= d01 + d12) continue;
+    const double x2 = (d01 * d01 + d02 * d02 - d12 * d12) / (2.0 * d01);
+    const std::array<Vec3, 3> c = {Vec3(0, 0, 0), Vec3(d01, 0, 0), Vec3(x2, std::sqrt(d02 * d02 - x2 * x2), 0)};
+    const double ri = pg::inscribed_circle_radius(c, r);
+    if (!(ri > 0.0)) continue;
+    const double re = pg::msp_entry_radius(c, r);
+    const double tight = pg::msp_entry_radius(c, r, 1e-15, 1000);
+    EXPECT_NEAR(re, tight, 1e-10 * ri) << "trial " << trial;
+    double gmax = -1e300;
+    for (int k = 0; k < 3; ++k) gmax = std::max(gmax, (c[(k + 1) % 3] - c[k]).norm() - r[k] - r[(k + 1) % 3]);
+    interior += tight > 0.5 * gmax * (1 + 1e-9) && tight < ri * (1 - 1e-9);
+  }
+  EXPECT_GT(interior, 1000);  // most cases have the root inside the bracket (a real search)
+}
+
 TEST(EntryPressure, OverlappingSpheresCloseTheThroatWithoutNaN) {
   const std::array<double, 3> r = {1.0, 1.0, 1.0};
   // Three spheres overlapping so much the triangle is covered
