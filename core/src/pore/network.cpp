@@ -588,26 +588,29 @@ std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
 
 namespace detail {
 // Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
-// triangulation when given (a vertex of the new pore: a few steps away), else from the
-// previous hit.
+// triangulation when given (a vertex of the new pore: a few steps away), else from CGAL's
+// default start. Walks only read the triangulation and each start depends on i alone, so
+// they run in parallel and the result does not depend on the thread count.
 std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
                                        const std::vector<std::int32_t>& hint_particle) {
   std::vector<std::int32_t> out(points.size(), -1);
   if (!network.triangulation) return out;
   const RT& rt = network.triangulation->rt;
   const auto& pv = network.triangulation->particle_vertex;
-  RT::Cell_handle hint;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  const auto n = static_cast<std::int64_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 512) if (n > 2048)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
     const Vec3& p = points[i];
     bool in_box = true;
     for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
     if (!in_box) continue;
+    RT::Cell_handle hint;
     if (i < hint_particle.size()) {
       const std::int32_t h = hint_particle[i];
       if (h >= 0 && static_cast<std::size_t>(h) < pv.size() && pv[h] != RT::Vertex_handle()) hint = pv[h]->cell();
     }
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
-    hint = c;
     out[i] = rt.is_infinite(c) ? -1 : c->info();
   }
   return out;
