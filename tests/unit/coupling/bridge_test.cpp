@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "drilos/base/error.hpp"
+#include "drilos/base/random.hpp"
 #include "drilos/core/bridge.hpp"
 #include "laplace_young.hpp"
 
@@ -151,6 +152,49 @@ TEST(PendularBridge, OverlapCountsAsContact) {
   const auto a = pendular_bridge(kR, kR, -1e-7, 4000.0, kGamma);
   const auto b = pendular_bridge(kR, kR, 0.0, 4000.0, kGamma);
   EXPECT_DOUBLE_EQ(a.force, b.force);
+}
+
+// The neck solve is converged: the RK4 profile from the returned neck radius spans the
+// imposed gap to 1e-8 R* (the reference is good to ~1e-10 R* at this resolution).
+TEST(PendularBridge, ReturnedNeckRadiusReproducesTheImposedGap) {
+  for (const double ratio : {1.0, 0.45}) {
+    const double r1 = kR, r2 = ratio * kR, rs = bridge_effective_radius(r1, r2);
+    for (const double t : {500.0, 20.0, 2.0}) {
+      const double pc = t * kGamma / rs;
+      const double rupture = bridge_rupture_distance(r1, r2, pc, kGamma);
+      for (const double f : {0.0, 0.2, 0.5, 0.8, 0.95}) {
+        const double gap = f * rupture;
+        const auto b = pendular_bridge(r1, r2, gap, pc, kGamma);
+        ASSERT_TRUE(b.exists);
+        const auto ref = drilos::test::ly_from_neck(b.neck_radius, pc / kGamma, r1, r2, 4000.0);
+        ASSERT_TRUE(ref.ok);
+        EXPECT_NEAR(ref.gap, gap, 1e-8 * rs) << "ratio " << ratio << " t " << t << " gap/rupture " << f;
+      }
+    }
+  }
+}
+
+// One solver reused over more radius pairs than it caches (entries evicted and rebuilt)
+// gives exactly the single-bridge results.
+TEST(PendularBridge, ReusedSolverMatchesSingleBridgesAcrossCacheEvictions) {
+  const double pc = 2500.0;
+  drilos::core::BridgeSolver solver(pc, kGamma);
+  drilos::Rng rng(9);
+  for (int round = 0; round < 2; ++round) {
+    for (int pair = 0; pair < 90; ++pair) {
+      const double r1 = kR * (0.5 + 0.01 * pair), r2 = kR * (1.4 - 0.007 * pair);
+      const double rupture = bridge_rupture_distance(r1, r2, pc, kGamma);
+      for (int k = 0; k < 3; ++k) {
+        const double gap = rupture * rng.uniform(-0.1, 1.05);
+        const auto a = solver(r1, r2, gap);
+        const auto b = pendular_bridge(r1, r2, gap, pc, kGamma);
+        ASSERT_EQ(a.exists, b.exists);
+        EXPECT_EQ(a.force, b.force);
+        EXPECT_EQ(a.neck_radius, b.neck_radius);
+        EXPECT_EQ(a.filling_angle_1, b.filling_angle_1);
+      }
+    }
+  }
 }
 
 TEST(PendularBridge, RejectsNonPositiveInputs) {
