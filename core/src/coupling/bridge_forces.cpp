@@ -72,10 +72,8 @@ void dry_edges(const PoreNetwork& network, const std::vector<std::uint8_t>& phas
 
 BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& edges,
                                 const std::vector<Vec3>& position, const std::vector<double>& radius,
-                                double pc, double gamma, BridgeLaw law, std::vector<Vec3>& force) {
+                                BridgeSolver& solver, std::vector<Vec3>& force) {
   BridgeSummary s;
-  if (edges.empty() || !(pc > 0.0)) return s;
-  BridgeSolver solver(pc, gamma, law);
   for (const auto& e : edges) {
     const auto i = static_cast<std::size_t>(e[0]), j = static_cast<std::size_t>(e[1]);
     const Vec3 d = position[j] - position[i];
@@ -91,6 +89,14 @@ BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& 
     s.total_force += b.force;
   }
   return s;
+}
+
+BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& edges,
+                                const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                double pc, double gamma, BridgeLaw law, std::vector<Vec3>& force) {
+  if (edges.empty() || !(pc > 0.0)) return {};
+  BridgeSolver solver(pc, gamma, law);
+  return add_bridge_forces(edges, position, radius, solver, force);
 }
 
 }  // namespace drilos::core

@@ -175,6 +175,7 @@ TEST(PendularBridges, DryEdgesAreExactlyTheEdgesWhosePoresAllHoldAir) {
   std::size_t n_dry = 0;
   for (const auto& [k, w] : wet) n_dry += w ? 0 : 1;
   EXPECT_EQ(edges.size(), n_dry);
+  EXPECT_TRUE(std::is_sorted(edges.begin(), edges.end()));  // (i, j) order: a reproducible force sum
   for (const auto& e : edges) {
     ASSERT_LT(e[0], e[1]);
     EXPECT_FALSE(wet.at({e[0], e[1]}));
@@ -200,6 +201,24 @@ TEST(PendularBridges, ForcesAreEqualOppositeAndAttractive) {
   std::vector<Vec3> far = {Vec3(0, 0, 0), Vec3(3e-4, 0, 0)};
   std::vector<Vec3> g(2, Vec3::Zero());
   EXPECT_EQ(add_bridge_forces({{0, 1}}, far, {1e-4, 1e-4}, 3000.0, 0.0728, BridgeLaw::laplace_young, g).n_bridges, 0);
+}
+
+// A solver kept across calls (one suction) gives exactly the per-call solver's forces.
+TEST(PendularBridges, KeptSolverGivesThePerCallForces) {
+  std::vector<Vec3> pos = {Vec3(0, 0, 0), Vec3(1.6e-4, 0, 0), Vec3(0, 1.75e-4, 0), Vec3(1.5e-4, 1.4e-4, 1e-5)};
+  std::vector<double> rad = {0.8e-4, 0.8e-4, 0.9e-4, 0.6e-4};
+  std::vector<std::array<std::int32_t, 2>> edges = {{0, 1}, {0, 2}, {1, 3}, {2, 3}};
+  BridgeSolver kept(4000.0, 0.0728);
+  for (int call = 0; call < 3; ++call) {
+    std::vector<Vec3> a(4, Vec3::Zero()), b(4, Vec3::Zero());
+    const auto sa = add_bridge_forces(edges, pos, rad, 4000.0, 0.0728, BridgeLaw::laplace_young, a);
+    const auto sb = add_bridge_forces(edges, pos, rad, kept, b);
+    EXPECT_GE(sa.n_bridges, 3);
+    EXPECT_EQ(sa.n_bridges, sb.n_bridges);
+    EXPECT_EQ(sa.total_force, sb.total_force);
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]);
+    for (auto& p : pos) p *= 1.0 + 0.01 * (call + 1);  // the grains move apart between calls
+  }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -184,6 +184,12 @@ struct BridgeSummary {
 BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& edges,
                                 const std::vector<Vec3>& position, const std::vector<double>& radius,
                                 double pc, double gamma, BridgeLaw law, std::vector<Vec3>& force);
+// The same with a solver kept by the caller (its suction, surface tension and law): calls
+// repeated at one suction, e.g. after each network rebuild during an equilibration, reuse its
+// per-radius-pair rupture tables (~60 meniscus shapes per pair) instead of rebuilding them.
+BridgeSummary add_bridge_forces(const std::vector<std::array<std::int32_t, 2>>& edges,
+                                const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                BridgeSolver& solver, std::vector<Vec3>& force);
 
 // Writes curve.csv text (header with units, one line per step).
 std::string curve_csv(const std::vector<StepRecord>& steps);
