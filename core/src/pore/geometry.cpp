@@ -122,23 +122,36 @@ double inscribed_circle(const Facet2& f) {
   return rho;
 }
 
+// Triangle angle θ from sin²(θ/2) = p / q and cos²(θ/2) = c / q (p + c = q), through the
+// better conditioned of the two.
+double half_angle(double p, double c, double q) {
+  return p < c ? 2.0 * std::asin(std::sqrt(p / q)) : 2.0 * std::acos(std::sqrt(c / q));
+}
+
 // MS-P balance f(r) = L_NW + L_NS − A_NW / r (seed Eq. 2–4 with θ = 0, divided by γ).
 double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
   double corner_area = 0.0, l_nw = 0.0;
   double corner_angle[3] = {0.0, 0.0, 0.0};  // Σ over its two corners of the angle at vertex k
   for (int k = 0; k < 3; ++k) {
-    // Corner between spheres j and l (the pair opposite vertex k)
+    // Corner between circles j and l (the pair opposite vertex k)
     const int j = (k + 1) % 3, l = (k + 2) % 3;
     const double d = f.d[k];
-    const double a = f.r[j] + r, b = f.r[l] + r;
-    // Angles of the triangle (centre j, centre l, meniscus centre O) by the law of cosines
-    const double cj = std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0);
-    const double cl = std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0);
-    const double aj = d > 0.0 ? std::acos(cj) : 0.0;  // at centre j
-    const double al = d > 0.0 ? std::acos(cl) : 0.0;  // at centre l
-    const double ao = std::max(0.0, kPi - aj - al);   // at the meniscus centre O
-    const double tri = d > 0.0 ? 0.5 * d * a * std::sqrt(1.0 - cj * cj) : 0.0;
-    corner_area += tri - 0.5 * (f.r[j] * f.r[j] * aj + f.r[l] * f.r[l] * al + r * r * ao);
+    const double rj = f.r[j], rl = f.r[l];
+    const double a = rj + r, b = rl + r;
+    // Triangle (centre j, centre l, meniscus centre O), sides d, a, b, from the differences
+    // u = d + a − b, v = d + b − a, w = a + b − d (r cancels from u and v) by the half-angle
+    // formulas and Heron: no cancellation even when circle l is a wall circle 1e4 × the
+    // facet (the law of cosines there lost all digits of the small angle at its centre)
+    double aj = 0.0, al = 0.0, tri = 0.0;  // angles at centres j and l, triangle area
+    if (d > 0.0) {
+      const double u = std::max(0.0, (d - rl) + rj), v = std::max(0.0, (d - rj) + rl);
+      const double w = std::max(0.0, 2.0 * r - ((d - rl) - rj)), s4 = d + a + b;
+      aj = half_angle(w * v, u * s4, 4.0 * d * a);
+      al = half_angle(w * u, v * s4, 4.0 * d * b);
+      tri = 0.25 * std::sqrt(s4 * u * v * w);
+    }
+    const double ao = std::max(0.0, kPi - aj - al);  // at the meniscus centre O
+    corner_area += tri - 0.5 * (rj * rj * aj + rl * rl * al + r * r * ao);
     l_nw += r * ao;
     corner_angle[j] += aj;
     corner_angle[l] += al;
@@ -151,12 +164,13 @@ double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
 
 // Root of the MS-P balance in [lo, hi], f(lo) < 0 < f(hi), to `tol` [m].
 //
-// Spheres only: search in s = sqrt(r − lo). At r = lo the widest corner's meniscus closes
+// Search in s = sqrt(r − lo). At r = lo the widest corner's meniscus closes
 // and the balance has a square-root branch point; it is smooth in s. Secant steps through
 // the last two iterates while they stay inside the bracket [a, b] (which always holds the
 // root), bisection otherwise; stops when the next step changes r by less than `tol`
 // (superlinear convergence: the error is then far below it) or the bracket is below it,
-// and returns that next iterate. ~3 evaluations instead of ~10 for Illinois below.
+// and returns that next iterate: ~4 balance evaluations per throat in all (regula falsi
+// with the Illinois modification took ~6 on sphere facets, ~13 on wall facets).
 double secant_root(const Facet2& f, double void_area, double lo, double hi, double f_lo, double f_hi,
                    double tol, int max_iterations) {
   double a = 0.0, b = std::sqrt(hi - lo);
@@ -186,49 +200,6 @@ double secant_root(const Facet2& f, double void_area, double lo, double hi, doub
   return x;
 }
 
-// With a wall circle (radius ~1e4 × the facet) the balance carries cancellation noise far
-// above `tol` near the root, so any root search only finds some sign change inside the
-// noise band; this one is kept as it was (regula falsi with the Illinois modification,
-// bisection when the secant point leaves the bracket) so that wall throats keep their
-// entry radii. It stops at the first iterate within `tol` of the previous one, returned
-// without evaluating the balance there (it would only confirm it).
-double illinois_root(const Facet2& f, double void_area, double lo, double hi, double f_lo, double f_hi,
-                     double tol, int max_iterations) {
-  double a = lo, b = hi, fa = f_lo, fb = f_hi, x = 0.5 * (lo + hi), x_prev = hi;
-  auto secant = [&] {
-    const double s = (a * fb - b * fa) / (fb - fa);
-    return s > a && s < b ? s : 0.5 * (a + b);
-  };
-  int side = 0;
-  bool have_next = false;
-  double x_next = x;
-  for (int it = 0; it < max_iterations; ++it) {
-    x = have_next ? x_next : secant();
-    const double fx = msp_balance(f, void_area, x);
-    if (fx == 0.0) break;
-    if (fx < 0.0) {
-      a = x;
-      fa = fx;
-      if (side == -1) fb *= 0.5;
-      side = -1;
-    } else {
-      b = x;
-      fb = fx;
-      if (side == +1) fa *= 0.5;
-      side = +1;
-    }
-    if (b - a <= tol || std::abs(x - x_prev) <= tol) break;
-    x_prev = x;
-    x_next = secant();
-    have_next = true;
-    if (it + 1 < max_iterations && std::abs(x_next - x) <= tol) {
-      x = x_next;
-      break;
-    }
-  }
-  return x;
-}
-
 }  // namespace
 
 double lens_area(double d, double a, double b) {
@@ -243,7 +214,7 @@ double lens_area(double d, double a, double b) {
 double angle_between(const Vec3& u, const Vec3& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
 
 ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 3>& r,
-                         double rel_tolerance, int max_iterations, bool noisy) {
+                         double rel_tolerance, int max_iterations) {
   ThroatRadii out;
   const Facet2 f = to_plane(c, r);
   // Widest gap between two circles of the facet
@@ -282,8 +253,7 @@ ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 
     return out;
   }
   const double tol = rel_tolerance * r_ins;
-  out.entry = noisy ? illinois_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations)
-                    : secant_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations);
+  out.entry = secant_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations);
   return out;
 }
 

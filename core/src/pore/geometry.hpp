@@ -14,14 +14,13 @@ struct Plane {
   double height(const Vec3& x) const { return n.dot(x) - offset; }
 };
 
-// Throat inscribed radius and MS-P entry radius of one facet with three circles. `noisy`:
-// one circle stands for a wall (huge radius), whose balance is noisy near the root.
+// Throat inscribed radius and MS-P entry radius of one facet with three circles.
 struct ThroatRadii {
   double inscribed = 0.0;  // [m]
   double entry = 0.0;      // [m]
 };
 ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 3>& r,
-                         double rel_tolerance, int max_iterations, bool noisy = false);
+                         double rel_tolerance, int max_iterations);
 
 // Inscribed sphere tangent to n_spheres spheres (≥ 1) and 4 − n_spheres planes:
 // |x − c_i| = r_i + ρ and plane_j.height(x) = ρ. Smallest positive ρ, 0 if none.

@@ -509,10 +509,8 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     net.throat_area[t] = fg.area;
     throat_sector[t] = fg.sector;
     if (with_radii) {
-      const auto& tv = net.throat_vertex[t];
-      const bool wall = is_face_vertex(tv[0]) || is_face_vertex(tv[1]) || is_face_vertex(tv[2]);
-      const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius, settings.msp_rel_tolerance,
-                                                     settings.msp_max_iterations, wall);
+      const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
+                                                     settings.msp_rel_tolerance, settings.msp_max_iterations);
       net.throat_radius[t] = radii_t.inscribed;
       net.throat_entry_radius[t] = radii_t.entry;
     }

@@ -237,3 +237,27 @@ TEST(EntryPressure, WallAsALargeCircleMatchesTheLineLimit) {
   EXPECT_GT(re, 0.0);
   EXPECT_LT(re, 0.25 * R);
 }
+
+// Two spheres above a wall, the wall drawn as a circle 1e2, 1e3 and 1e4 × the facet size:
+// the entry radius converges to the line limit at first order in the circle's curvature
+// (sagitta), smoothly, and the 1e4 circle of the network is within 1e-5 of it. (The law of
+// cosines at the huge circle's centre once lost every digit of that angle: ±2 % noise.)
+TEST(EntryPressure, WallCircleEntryRadiusConvergesSmoothlyToTheLineLimit) {
+  const double R = 5e-5, size = 4.0 * R;
+  for (const double gap : {0.0, 0.1, 0.2}) {
+    for (const double height : {1.0, 1.05, 1.15}) {
+      std::array<double, 3> re{};
+      int q = 0;
+      for (const double factor : {1e2, 1e3, 1e4}) {
+        const double rw = factor * size;
+        const std::array<Vec3, 3> c = {Vec3(-R * (1 + 0.5 * gap), height * R, 0), Vec3(R * (1 + 0.5 * gap), height * R, 0),
+                                       Vec3(0, -rw, 0)};
+        re[q++] = pg::msp_entry_radius(c, {R, R, rw});
+      }
+      ASSERT_GT(re[2], 0.0);
+      const double d_coarse = std::abs(re[1] - re[0]), d_fine = std::abs(re[2] - re[1]);
+      EXPECT_LT(d_fine, 1e-5 * re[2]) << "gap " << gap << " height " << height;
+      EXPECT_NEAR(d_fine / d_coarse, 0.1, 0.03) << "gap " << gap << " height " << height;  // first order
+    }
+  }
+}
