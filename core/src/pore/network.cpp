@@ -588,7 +588,9 @@ namespace detail {
 // Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
 // triangulation when given (a vertex of the new pore: a few steps away), else from CGAL's
 // default start. Walks only read the triangulation and each start depends on i alone, so
-// they run in parallel and the result does not depend on the thread count.
+// they may run in parallel and the result does not depend on the thread count. Only large
+// batches do: ~0.2 us per walk, and on a loaded machine a short parallel region costs more
+// in waiting for a descheduled thread than it saves (measured: 2.7x slower at 5.7e3 pores).
 std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
                                        const std::vector<std::int32_t>& hint_particle) {
   std::vector<std::int32_t> out(points.size(), -1);
@@ -596,7 +598,7 @@ std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::ve
   const RT& rt = network.triangulation->rt;
   const auto& pv = network.triangulation->particle_vertex;
   const auto n = static_cast<std::int64_t>(points.size());
-#pragma omp parallel for schedule(dynamic, 512) if (n > 2048)
+#pragma omp parallel for schedule(dynamic, 4096) if (n > 100000)
   for (std::int64_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Vec3& p = points[i];
