@@ -1,7 +1,9 @@
 // Benchmark of core/pore + core/drainage (issue 3): rigid invasion of a ~1000-sphere dense
 // polydisperse packing over 150 pc steps, time split into triangulation, pore geometry,
 // throat geometry with MS-P entry pressures, invasion, fluid forces and phase transfer;
-// the per-step re-meshing of the coupled loop; triangulation of 10⁴ and 10⁵ spheres.
+// the per-step re-meshing of the coupled loop (full rebuilds, and rebuilds for the fluid
+// forces only, without throat radii, as during an equilibration); triangulation of 10⁴ and
+// 10⁵ spheres.
 //   OMP_NUM_THREADS=1 build/release/tests/bench/bench_pore [n_big_max]
 // Times are process CPU seconds (the work; robust on a shared machine) and wall seconds.
 // Target (issue 3): the coupled 1000-sphere / 150-step / 1000-DEM-step run ≥ 10× faster than
@@ -77,54 +79,52 @@ int main(int argc, char** argv) {
               build.wall + inv.wall + frc.wall);
 
   // (b) What the coupled loop adds per step: rebuild the mesh from moved particles and
-  // transfer the phases
-  Acc rebuild, transfer, lean_rebuild, lean_transfer;
-  double w_tri = 0, w_pore = 0, w_throat = 0, wl_tri = 0, wl_pore = 0, wl_throat = 0;
-  PoreNetworkSettings forces_only;  // rebuilds during an equilibration: no throat radii
-  forces_only.compute_throat_radii = false;
-  {
+  // transfer the phases; full rebuilds (after each equilibration) and rebuilds for the fluid
+  // forces only (no throat radii, as during an equilibration), in two identical loops
+  struct Remesh {
+    Acc rebuild, transfer;
+    double tri = 0, pore = 0, throat = 0;
+  };
+  auto remesh = [&](const PoreNetworkSettings& ns) {
+    Remesh m;
     auto cur = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
     auto cst = saturated_state(cur, s);
     drilos::Rng rng(2);
     auto pos = pk.position;
     for (const double pc : s.pc_steps) {
-      invade(cur, cst, pc, s);
+      if (cur.has_throat_radii) invade(cur, cst, pc, s);
       // particles move a little between steps, as after a DEM equilibration
       for (std::size_t i = 0; i < pos.size(); ++i)
         for (int k = 0; k < 3; ++k)
           pos[i][k] = std::clamp(pos[i][k] + 1e-3 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[k], pk.box_hi[k]);
       Timer t1;
-      auto next = build_pore_network(pos, pk.radius, pk.box_lo, pk.box_hi);
-      rebuild.add(t1);
-      w_tri += next.timings.triangulation;
-      w_pore += next.timings.pore_geometry;
-      w_throat += next.timings.throat_geometry;
-      Timer t3;
-      const auto lean = build_pore_network(pos, pk.radius, pk.box_lo, pk.box_hi, forces_only);
-      lean_rebuild.add(t3);
-      wl_tri += lean.timings.triangulation;
-      wl_pore += lean.timings.pore_geometry;
-      wl_throat += lean.timings.throat_geometry;
-      Timer t4;
-      const auto lean_st = transfer_state(cur, cst, lean, s);
-      lean_transfer.add(t4);
-      if (lean_st.phase.size() != static_cast<std::size_t>(lean.n_pores())) return 1;
+      auto next = build_pore_network(pos, pk.radius, pk.box_lo, pk.box_hi, ns);
+      m.rebuild.add(t1);
+      m.tri += next.timings.triangulation;
+      m.pore += next.timings.pore_geometry;
+      m.throat += next.timings.throat_geometry;
       Timer t2;
       cst = transfer_state(cur, cst, next, s);
-      transfer.add(t2);
+      m.transfer.add(t2);
       cur = std::move(next);
     }
-  }
+    return m;
+  };
+  PoreNetworkSettings forces_only;
+  forces_only.compute_throat_radii = false;
+  const Remesh full = remesh(PoreNetworkSettings{}), lean = remesh(forces_only);
+  const Acc& rebuild = full.rebuild;
+  const Acc& transfer = full.transfer;
   const double share_cpu = rebuild.cpu + transfer.cpu + inv.cpu + frc.cpu;
   std::printf("(b) re-meshing every step, %d steps                CPU [s]   wall [s]\n", n_steps);
   std::printf("    rebuilds                               %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
-              rebuild.cpu, rebuild.wall, w_tri, w_pore, w_throat);
+              rebuild.cpu, rebuild.wall, full.tri, full.pore, full.throat);
   std::printf("    phase transfer                         %8.4f  %8.4f\n", transfer.cpu, transfer.wall);
   std::printf("    forces-only rebuilds (no throat radii) %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
-              lean_rebuild.cpu, lean_rebuild.wall, wl_tri, wl_pore, wl_throat);
-  std::printf("    their phase transfer                   %8.4f  %8.4f\n", lean_transfer.cpu, lean_transfer.wall);
+              lean.rebuild.cpu, lean.rebuild.wall, lean.tri, lean.pore, lean.throat);
+  std::printf("    their phase transfer                   %8.4f  %8.4f\n", lean.transfer.cpu, lean.transfer.wall);
   std::printf("    per rebuild + transfer: full %.2f ms CPU, forces-only %.2f ms CPU\n",
-              1e3 * (rebuild.cpu + transfer.cpu) / n_steps, 1e3 * (lean_rebuild.cpu + lean_transfer.cpu) / n_steps);
+              1e3 * (rebuild.cpu + transfer.cpu) / n_steps, 1e3 * (lean.rebuild.cpu + lean.transfer.cpu) / n_steps);
   std::printf("    pore-network share of a coupled run    %8.4f CPU s = %.1f %% of the %.1f s target (115 s / 10)\n",
               share_cpu, 100.0 * share_cpu / target_total_s, target_total_s);
 
