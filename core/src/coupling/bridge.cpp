@@ -13,7 +13,7 @@
 #include <string>
 
 #include "drilos/base/error.hpp"
-#include "pore/brent.hpp"
+#include "coupling/brent.hpp"
 
 namespace drilos::core {
 namespace {

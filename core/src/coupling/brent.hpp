@@ -1,5 +1,5 @@
 #pragma once
-// Bracketed scalar solvers shared by the pore and coupling modules (internal).
+// Bracketed scalar solvers of the pendular bridge law (internal).
 //  * brent_root: zero of a continuous f on [a, b] with f(a) f(b) ≤ 0 (Brent 1973, ch. 4:
 //    inverse quadratic / secant steps, bisection whenever they do not shrink the bracket
 //    fast enough). The bracket always holds the root; stops when it is below ~2 tol.
