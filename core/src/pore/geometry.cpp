@@ -7,7 +7,7 @@
 // angle 0): for a trial meniscus radius r the non-wetting region is the void area minus three
 // wetted corners, each bounded by an arc of radius r tangent to two circles; the entry radius
 // solves pc A_NW = γ (L_NW + L_NS) with pc = γ / r, i.e. f(r) = L_NW + L_NS − A_NW / r = 0,
-// found by bisection between half the widest gap and the inscribed radius.
+// bracketed between half the widest gap and the inscribed radius (safeguarded secant).
 #include "pore/geometry.hpp"
 
 #include <algorithm>
@@ -122,23 +122,36 @@ double inscribed_circle(const Facet2& f) {
   return rho;
 }
 
+// Triangle angle θ from sin²(θ/2) = p / q and cos²(θ/2) = c / q (p + c = q), through the
+// better conditioned of the two.
+double half_angle(double p, double c, double q) {
+  return p < c ? 2.0 * std::asin(std::sqrt(p / q)) : 2.0 * std::acos(std::sqrt(c / q));
+}
+
 // MS-P balance f(r) = L_NW + L_NS − A_NW / r (seed Eq. 2–4 with θ = 0, divided by γ).
 double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
   double corner_area = 0.0, l_nw = 0.0;
   double corner_angle[3] = {0.0, 0.0, 0.0};  // Σ over its two corners of the angle at vertex k
   for (int k = 0; k < 3; ++k) {
-    // Corner between spheres j and l (the pair opposite vertex k)
+    // Corner between circles j and l (the pair opposite vertex k)
     const int j = (k + 1) % 3, l = (k + 2) % 3;
     const double d = f.d[k];
-    const double a = f.r[j] + r, b = f.r[l] + r;
-    // Angles of the triangle (centre j, centre l, meniscus centre O) by the law of cosines
-    const double cj = std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0);
-    const double cl = std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0);
-    const double aj = d > 0.0 ? std::acos(cj) : 0.0;  // at centre j
-    const double al = d > 0.0 ? std::acos(cl) : 0.0;  // at centre l
-    const double ao = std::max(0.0, kPi - aj - al);   // at the meniscus centre O
-    const double tri = d > 0.0 ? 0.5 * d * a * std::sqrt(1.0 - cj * cj) : 0.0;
-    corner_area += tri - 0.5 * (f.r[j] * f.r[j] * aj + f.r[l] * f.r[l] * al + r * r * ao);
+    const double rj = f.r[j], rl = f.r[l];
+    const double a = rj + r, b = rl + r;
+    // Triangle (centre j, centre l, meniscus centre O), sides d, a, b, from the differences
+    // u = d + a − b, v = d + b − a, w = a + b − d (r cancels from u and v) by the half-angle
+    // formulas and Heron: no cancellation even when circle l is a wall circle 1e4 × the
+    // facet (the law of cosines there lost all digits of the small angle at its centre)
+    double aj = 0.0, al = 0.0, tri = 0.0;  // angles at centres j and l, triangle area
+    if (d > 0.0) {
+      const double u = std::max(0.0, (d - rl) + rj), v = std::max(0.0, (d - rj) + rl);
+      const double w = std::max(0.0, 2.0 * r - ((d - rl) - rj)), s4 = d + a + b;
+      aj = half_angle(w * v, u * s4, 4.0 * d * a);
+      al = half_angle(w * u, v * s4, 4.0 * d * b);
+      tri = 0.25 * std::sqrt(s4 * u * v * w);
+    }
+    const double ao = std::max(0.0, kPi - aj - al);  // at the meniscus centre O
+    corner_area += tri - 0.5 * (rj * rj * aj + rl * rl * al + r * r * ao);
     l_nw += r * ao;
     corner_angle[j] += aj;
     corner_angle[l] += al;
@@ -147,6 +160,44 @@ double msp_balance(const Facet2& f, double void_area_no_lens, double r) {
   for (int k = 0; k < 3; ++k) l_ns += f.r[k] * std::max(0.0, f.theta[k] - corner_angle[k]);
   const double a_nw = void_area_no_lens - corner_area;
   return l_nw + l_ns - a_nw / r;
+}
+
+// Root of the MS-P balance in [lo, hi], f(lo) < 0 < f(hi), to `tol` [m].
+//
+// Search in s = sqrt(r − lo). At r = lo the widest corner's meniscus closes
+// and the balance has a square-root branch point; it is smooth in s. Secant steps through
+// the last two iterates while they stay inside the bracket [a, b] (which always holds the
+// root), bisection otherwise; stops when the next step changes r by less than `tol`
+// (superlinear convergence: the error is then far below it) or the bracket is below it,
+// and returns that next iterate: ~4 balance evaluations per throat in all (regula falsi
+// with the Illinois modification took ~6 on sphere facets, ~13 on wall facets).
+double secant_root(const Facet2& f, double void_area, double lo, double hi, double f_lo, double f_hi,
+                   double tol, int max_iterations) {
+  double a = 0.0, b = std::sqrt(hi - lo);
+  double s_prev = a, f_prev = f_lo, s_last = b, f_last = f_hi;
+  auto next_point = [&] {
+    double t = f_last != f_prev ? s_last - f_last * (s_last - s_prev) / (f_last - f_prev) : 0.5 * (a + b);
+    if (!(t > a && t < b)) t = 0.5 * (a + b);
+    return t;
+  };
+  double s_x = next_point();
+  double x = lo + s_x * s_x;
+  for (int it = 0; it < max_iterations; ++it) {
+    const double fx = msp_balance(f, void_area, x);
+    if (fx == 0.0) break;
+    (fx < 0.0 ? a : b) = s_x;
+    s_prev = s_last;
+    f_prev = f_last;
+    s_last = s_x;
+    f_last = fx;
+    const double s_next = next_point();
+    const double x_next = lo + s_next * s_next;
+    const bool done = std::abs(x_next - x) <= tol || (b - a) * (b + a) <= tol;
+    s_x = s_next;
+    x = x_next;
+    if (done) break;
+  }
+  return x;
 }
 
 }  // namespace
@@ -182,48 +233,27 @@ ThroatRadii throat_radii(const std::array<Vec3, 3>& c, const std::array<double, 
   // Void area without lens corrections (they cancel between void and corners in A_NW)
   double void_area = f.area;
   for (int k = 0; k < 3; ++k) void_area -= 0.5 * f.r[k] * f.r[k] * f.theta[k];
-  // Bisection bracket [half the widest gap, inscribed radius]
+  // Bracket [half the widest gap, inscribed radius]
   double lo = std::max(0.5 * g_max, 1e-9 * r_ins);
   double hi = r_ins;
   if (lo >= hi) {
     out.entry = hi;
     return out;
   }
+  // Root below the bracket: wide open facet, the gap rules
   const double f_lo = msp_balance(f, void_area, lo);
-  const double f_hi = msp_balance(f, void_area, hi);
-  if (!(f_lo < 0.0)) {  // root below the bracket: wide open facet, the gap rules
+  if (!(f_lo < 0.0)) {
     out.entry = g_max > 0.0 ? lo : 0.0;
     return out;
   }
-  if (!(f_hi > 0.0)) {  // root above: the inscribed circle rules
+  // Root above: the inscribed circle rules
+  const double f_hi = msp_balance(f, void_area, hi);
+  if (!(f_hi > 0.0)) {
     out.entry = hi;
     return out;
   }
-  // Bracketed root search: regula falsi with the Illinois modification (superlinear, ~8
-  // evaluations instead of ~35 bisections for 1e-10), falling back to a bisection step
-  // whenever the secant point leaves the bracket; the bracket always holds the root
-  double a = lo, b = hi, fa = f_lo, fb = f_hi, x = 0.5 * (lo + hi), x_prev = hi;
-  int side = 0;
-  for (int it = 0; it < max_iterations; ++it) {
-    x = (a * fb - b * fa) / (fb - fa);
-    if (!(x > a && x < b)) x = 0.5 * (a + b);
-    const double fx = msp_balance(f, void_area, x);
-    if (fx == 0.0) break;
-    if (fx < 0.0) {
-      a = x;
-      fa = fx;
-      if (side == -1) fb *= 0.5;
-      side = -1;
-    } else {
-      b = x;
-      fb = fx;
-      if (side == +1) fa *= 0.5;
-      side = +1;
-    }
-    if (b - a <= rel_tolerance * r_ins || std::abs(x - x_prev) <= rel_tolerance * r_ins) break;
-    x_prev = x;
-  }
-  out.entry = x;
+  const double tol = rel_tolerance * r_ins;
+  out.entry = secant_root(f, void_area, lo, hi, f_lo, f_hi, tol, max_iterations);
   return out;
 }
 

@@ -7,6 +7,7 @@
 // and MS-P entry radii) → CSR adjacency.
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -483,8 +484,11 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
   net.throat_vertex.resize(n_throats);
-  net.throat_radius.assign(n_throats, 0.0);
-  net.throat_entry_radius.assign(n_throats, 0.0);
+  const bool with_radii = settings.compute_throat_radii;
+  const double no_radius = with_radii ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  net.has_throat_radii = with_radii;
+  net.throat_radius.assign(n_throats, no_radius);
+  net.throat_entry_radius.assign(n_throats, no_radius);
   net.throat_area.assign(n_throats, 0.0);
   net.throat_normal.assign(n_throats, Vec3::UnitZ());
   net.throat_length.assign(n_throats, 0.0);
@@ -497,17 +501,19 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
 #pragma omp parallel for schedule(dynamic, 256) if (par)
   for (std::int32_t t = 0; t < n_throats; ++t) {
-    const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, true);
+    const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, with_radii);
     const Vec3 d = net.pore_centre[net.throat_pores[t][1]] - net.pore_centre[net.throat_pores[t][0]];
     net.throat_length[t] = d.norm();
     if (fg.closed) continue;
     net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
     net.throat_area[t] = fg.area;
     throat_sector[t] = fg.sector;
-    const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
-                                                   settings.msp_rel_tolerance, settings.msp_max_iterations);
-    net.throat_radius[t] = radii_t.inscribed;
-    net.throat_entry_radius[t] = radii_t.entry;
+    if (with_radii) {
+      const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
+                                                     settings.msp_rel_tolerance, settings.msp_max_iterations);
+      net.throat_radius[t] = radii_t.inscribed;
+      net.throat_entry_radius[t] = radii_t.entry;
+    }
     if (settings.compute_force_factors) {
       const double lsum = fg.line[0] + fg.line[1] + fg.line[2];
       if (lsum > 0.0)
@@ -580,26 +586,31 @@ std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
 
 namespace detail {
 // Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
-// triangulation when given (a vertex of the new pore: a few steps away), else from the
-// previous hit.
+// triangulation when given (a vertex of the new pore: a few steps away), else from CGAL's
+// default start. Walks only read the triangulation and each start depends on i alone, so
+// they may run in parallel and the result does not depend on the thread count. Only large
+// batches do: ~0.2 us per walk, and on a loaded machine a short parallel region costs more
+// in waiting for a descheduled thread than it saves (measured: 2.7x slower at 5.7e3 pores).
 std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
                                        const std::vector<std::int32_t>& hint_particle) {
   std::vector<std::int32_t> out(points.size(), -1);
   if (!network.triangulation) return out;
   const RT& rt = network.triangulation->rt;
   const auto& pv = network.triangulation->particle_vertex;
-  RT::Cell_handle hint;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  const auto n = static_cast<std::int64_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 4096) if (n > 100000)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
     const Vec3& p = points[i];
     bool in_box = true;
     for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
     if (!in_box) continue;
+    RT::Cell_handle hint;
     if (i < hint_particle.size()) {
       const std::int32_t h = hint_particle[i];
       if (h >= 0 && static_cast<std::size_t>(h) < pv.size() && pv[h] != RT::Vertex_handle()) hint = pv[h]->cell();
     }
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
-    hint = c;
     out[i] = rt.is_infinite(c) ? -1 : c->info();
   }
   return out;
