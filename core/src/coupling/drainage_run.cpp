@@ -107,10 +107,13 @@ Vec3 network_top(const std::vector<Vec3>& pos, const std::vector<double>& rad, c
 }
 
 // Pore network of the current positions.
+// Pore network of the current positions; `forces_only`: without the throat radii (a rebuild
+// for the fluid forces during an equilibration, which invade() refuses).
 PoreNetwork build_network(const std::vector<Vec3>& pos, const std::vector<double>& rad, const Vec3& lo,
-                          const Vec3& hi) {
-  PoreNetwork net = build_pore_network(pos, rad, lo, network_top(pos, rad, hi));
-  return net;
+                          const Vec3& hi, bool forces_only = false) {
+  PoreNetworkSettings ps;
+  ps.compute_throat_radii = !forces_only;
+  return build_pore_network(pos, rad, lo, network_top(pos, rad, hi), ps);
 }
 
 // Adapter over transfer_state(), which gives water to a new pore outside the old network: the
@@ -374,6 +377,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 
     // 2. Fluid forces: pore pressures and menisci, plus pendular bridges in drained regions
     t0 = Clock::now();
+    BridgeSolver bridge_solver(r.pc, s.drainage.surface_tension, s.bridge_law);  // tables kept for the step
     const auto evaluate_forces = [&] {
       fluid_forces(net, ds, fluid);
       fluid.resize(packing.size(), Vec3::Zero());
@@ -381,8 +385,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
       r.bridge_force = 0.0;
       if (s.bridges) {
         dry_edges(net, ds.phase, edges);
-        const BridgeSummary b = add_bridge_forces(edges, positions(), packing.radius, r.pc,
-                                                  s.drainage.surface_tension, s.bridge_law, fluid);
+        const BridgeSummary b = add_bridge_forces(edges, positions(), packing.radius, bridge_solver, fluid);
         r.n_bridges = b.n_bridges;
         r.bridge_force = b.total_force;
       }
@@ -394,9 +397,9 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 
     // Rebuilds the network from the current positions; new pores inherit the phase of the
     // old pore holding their centre; reservoirs and trapping re-evaluated
-    const auto rebuild_network = [&] {
+    const auto rebuild_network = [&](bool forces_only) {
       auto t1 = Clock::now();
-      PoreNetwork next = build_network(state.position, packing.radius, lo, hi);
+      PoreNetwork next = build_network(state.position, packing.radius, lo, hi, forces_only);
       r.t_triangulation += seconds_since(t1);
       t1 = Clock::now();
       ds = transfer_state(net, ds, next, s.drainage);
@@ -407,8 +410,9 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 
     // 3. Mechanical equilibrium under the fluid forces. They are held constant (PHYSICS §5)
     //    while the grains stay within fluid_update_displacement × R of the positions the
-    //    network was built from; beyond, the network is rebuilt, the invasion re-run at this
-    //    pc and the forces re-evaluated, and the equilibration goes on.
+    //    network was built from; beyond, the network is rebuilt (forces only: no throat
+    //    radii; the invasion stays once per step, as in the paper), phases transferred and
+    //    the forces re-evaluated, and the equilibration goes on.
     SpeedAccumulator speeds;
     if (!s.rigid) {
       t0 = Clock::now();
@@ -417,10 +421,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
       double t_network = 0.0;
       const auto update = [&] {
         const auto t1 = Clock::now();
-        rebuild_network();
-        const InvasionReport again = invade(net, ds, r.pc, s.drainage);
-        r.n_invaded += again.n_invaded;
-        r.breakthrough = r.breakthrough || again.breakthrough;
+        rebuild_network(true);
         const auto t2 = Clock::now();
         evaluate_forces();
         r.t_forces += seconds_since(t2);
@@ -439,7 +440,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
       r.t_dem = seconds_since(t0) - t_network;
 
       // 4. Re-triangulate the moved packing for the observables and the next step
-      if (s.retriangulate) rebuild_network();
+      if (s.retriangulate) rebuild_network(false);
     }
     r.speed_mean = speeds.mean;
     r.speed_std = speeds.stddev();

@@ -60,8 +60,9 @@ struct SimulationSettings {
   // Fluid forces follow the grains (improves on PHYSICS §5 / YADE, which hold them constant
   // through the equilibration): when, at an equilibrium check, a particle has moved more than
   // this fraction of its radius since the pore network was built, the network is rebuilt
-  // from the current positions, phases are transferred, the invasion is re-run at the same
-  // pc and the fluid and bridge forces are re-evaluated, within the pressure step [-].
+  // from the current positions (without throat radii), phases are transferred and the fluid
+  // and bridge forces re-evaluated, within the pressure step [-]. The invasion stays once
+  // per pressure step, as in the paper.
   // 0: forces constant through the equilibration (the paper's scheme).
   double fluid_update_displacement = 0.1;
   bool rigid = false;          // particles fixed: invasion only
