@@ -3,7 +3,7 @@
 //  (b) coupled drainage over 150 pc steps with exactly 1000 DEM steps each (re-triangulating
 //      after every step, which the reference implementation does not do).
 // Prints wall times and their split; target for (b): ≥ 10× faster than 115 s.
-//   build/release/tests/bench/bench_coupled [n_pc_steps=150] [dem_steps=1000]
+//   build/release/tests/bench/bench_coupled [n_pc_steps=150] [dem_steps=1000] [dem_threads=0 (auto)]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -68,6 +68,7 @@ void print_split(const char* name, double total, const Split& s, double entry_pe
 int main(int argc, char** argv) {
   const int n_pc = argc > 1 ? std::atoi(argv[1]) : 150;
   const long dem_steps = argc > 2 ? std::atol(argv[2]) : 1000;
+  const int dem_threads = argc > 3 ? std::atoi(argv[3]) : 0;  // DEM threads, 0 = auto (1 below 2048 spheres)
   drilos::test::SceneSettings sc;
   sc.cells_x = 6;
   sc.cells_y = 6;
@@ -110,6 +111,7 @@ int main(int argc, char** argv) {
     s.equilibrium_max_steps = dem_steps;
     s.equilibrium_check_interval = dem_steps;
     s.materials[kMatrix].bond_strength_Pa = 1e6;  // strong bonds: the bench measures cost, not crushing
+    s.dem.n_threads = dem_threads;
     const auto t0 = Clock::now();
     const RunResult r = run_drainage(packing, s);
     const double total = since(t0);
