@@ -191,6 +191,26 @@ void pack_block(const Kernel& K, std::size_t b) {
 }
 
 // Contact k carries no force: zero outputs.
+// Wall contacts of particle p: frictionless planes, kn = 2 E R E_w R / (E R + E_w R). Adds the
+// wall forces to f[axis] and the per-wall sums (force, stiffness, energy, count) to the
+// block partials.
+inline void add_wall_forces(const Kernel& K, std::size_t p, double* part, double* f) {
+  const double r = K.radius[p];
+  for (int q = 0; q < K.n_walls; ++q) {
+    const ActiveWall& w = K.walls[q];
+    const double pen = r - w.inward * (K.x[p][w.axis] - K.wall_state[w.index].position_m);
+    if (pen <= 0.0) continue;
+    const double kw = wall_stiffness(*K.model, p);
+    const double fw = kw * pen;
+    f[w.axis] += w.inward * fw;
+    double* pw = part + static_cast<std::size_t>(w.index) * 4;
+    pw[0] += fw;
+    pw[1] += kw;
+    pw[2] += 0.5 * kw * pen * pen;
+    pw[3] += 1.0;
+  }
+}
+
 inline void zero_outputs(const Kernel& K, std::size_t k) {
   K.f_out[k] = Vec3::Zero();
   K.tj_out[k] = Vec3::Zero();
@@ -565,23 +585,10 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
       fp -= load3(f_out[k]);
       tp += load3(ti_out[k]);
     }
-    // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
     const double r = radius[p];
     if (n_walls > 0) {
       alignas(32) double fw4[4] = {0.0, 0.0, 0.0, 0.0};
-      for (int q = 0; q < n_walls; ++q) {
-        const ActiveWall& w = K.walls[q];
-        const double pen = r - w.inward * (x[p][w.axis] - K.wall_state[w.index].position_m);
-        if (pen <= 0.0) continue;
-        const double kw = wall_stiffness(*K.model, p);
-        const double fw = kw * pen;
-        fw4[w.axis] += w.inward * fw;
-        double* pw = part + static_cast<std::size_t>(w.index) * 4;
-        pw[0] += fw;
-        pw[1] += kw;
-        pw[2] += 0.5 * kw * pen * pen;
-        pw[3] += 1.0;
-      }
+      add_wall_forces(K, p, part, fw4);
       fp += _mm256_load_pd(fw4);
     }
     for (std::int32_t q = by_j_offset[p]; q < by_j_offset[p + 1]; ++q) {
@@ -652,21 +659,8 @@ void particle_block(const Kernel& K, std::size_t b, double* part, bool advance) 
       fp -= K.f_out[k];
       tp += K.ti_out[k];
     }
-    // Walls: frictionless planes, kn = 2 E R E_w R / (E R + E_w R)
     const double r = K.radius[p];
-    for (int q = 0; q < K.n_walls; ++q) {
-      const ActiveWall& w = K.walls[q];
-      const double pen = r - w.inward * (K.x[p][w.axis] - K.wall_state[w.index].position_m);
-      if (pen <= 0.0) continue;
-      const double kw = wall_stiffness(*K.model, p);
-      const double fw = kw * pen;
-      fp[w.axis] += w.inward * fw;
-      double* pw = part + static_cast<std::size_t>(w.index) * 4;
-      pw[0] += fw;
-      pw[1] += kw;
-      pw[2] += 0.5 * kw * pen * pen;
-      pw[3] += 1.0;
-    }
+    add_wall_forces(K, p, part, fp.data());
     for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
       const auto k = static_cast<std::size_t>(K.by_j[q]);
       fp += K.f_out[k];
