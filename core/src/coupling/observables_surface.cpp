@@ -78,6 +78,10 @@ void laser_line(std::span<const Vec3> position, std::span<const double> radius,
       }
     }
   }
+  if (s.allow_empty && line.n_hits == 0) {
+    line.mean_height = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   require(line.n_hits > 0, "laser_line: no point of the line hits a sphere (" +
                                std::to_string(radius.size()) +
                                " spheres), expected a surface under the line");

@@ -47,15 +47,19 @@ double Observer::height(const Particles& p, const Vec3& lo, const Vec3& hi, int 
     laser_line(position, radius, lo, hi, ls, impl_->line);
     return impl_->line.mean_height;
   }
-  // Mean over the points of every line that hit a grain
+  // Mean over the points of every line that hit a grain (a line over a gap adds nothing)
+  ls.allow_empty = true;
   double sum = 0.0;
   std::int64_t hits = 0;
   for (int j = 0; j < n_lines; ++j) {
     ls.offset = lo.y() + (j + 0.5) * (hi.y() - lo.y()) / n_lines;
     laser_line(position, radius, lo, hi, ls, impl_->line);
+    if (impl_->line.n_hits == 0) continue;
     sum += impl_->line.mean_height * impl_->line.n_hits;
     hits += impl_->line.n_hits;
   }
+  require(hits > 0, "laser: none of " + std::to_string(n_lines) +
+                        " parallel lines hits a sphere, expected a surface under them");
   return sum / static_cast<double>(hits);
 }
 

@@ -40,3 +40,51 @@ TEST(LaserAdapter, GrainInFlightIsNotTheSurface) {
   EXPECT_NEAR(h_masked, sum / n, 1e-9);
   EXPECT_GT(h_all, h_masked + 1e-3);  // the flier lifts the unmasked mean by ≥ 1 mm
 }
+
+TEST(LaserAdapter, ParallelLinesAverageTheirPointsAcrossTheSurface) {
+  // Two rows of touching spheres (r = 1 mm) along x, one at y = 2.5 mm resting on the floor,
+  // one at y = 7.5 mm raised by h = 1 mm, in a 10 × 10 mm box. The centre line (y = 5 mm)
+  // misses both rows; 2 lines (y = 2.5, 7.5 mm) each run along one row's crest; 4 lines
+  // (y = 1.25, 3.75, 6.25, 8.75 mm) pass 1.25 mm off the rows' axes, beyond r: all miss
+  const double r = 1e-3, h = 1e-3;
+  std::vector<Vec3> pos;
+  std::vector<double> rad;
+  for (int k = 0; k < 5; ++k) {
+    pos.emplace_back((2 * k + 1) * r, 2.5e-3, r);
+    pos.emplace_back((2 * k + 1) * r, 7.5e-3, r + h);
+    rad.push_back(r);
+    rad.push_back(r);
+  }
+  const std::vector<std::int32_t> agg(pos.size(), -1), mat(pos.size(), 0);
+  const Vec3 lo(0, 0, 0), hi(10e-3, 10e-3, 4e-3);
+  Observer obs;
+  const Particles p{pos, rad, agg, mat, {}};
+  // Mean crest profile of one row along x: r + √(r² − dx²), computed independently
+  double crest = 0;
+  const int n = 640;
+  for (int k = 0; k < n; ++k) {
+    const double x = (k + 0.5) * 10e-3 / n;
+    const double dx = x - (2 * std::floor(x / (2 * r)) + 1) * r;
+    crest += r + std::sqrt(std::max(0.0, r * r - dx * dx));
+  }
+  crest /= n;
+  // Both lines hit every point: the mean of the two rows' profiles
+  EXPECT_NEAR(obs.height(p, lo, hi, n, 2), crest + 0.5 * h, 1e-9);
+  // 3 lines (y = 1.67, 5, 8.33 mm): the outer two cut each row 0.83 mm off its axis, the
+  // centre one hits nothing and adds nothing; the mean over the hit points of the two chords
+  const double dy = 2.5e-3 - 10e-3 / 6.0;
+  double chord = 0;
+  int hit = 0;
+  for (int k = 0; k < n; ++k) {
+    const double x = (k + 0.5) * 10e-3 / n;
+    const double dx = x - (2 * std::floor(x / (2 * r)) + 1) * r;
+    const double q = r * r - dy * dy - dx * dx;
+    if (q < 0) continue;
+    chord += r + std::sqrt(q);
+    ++hit;
+  }
+  EXPECT_NEAR(obs.height(p, lo, hi, n, 3), chord / hit + 0.5 * h, 1e-9);
+  // The single centre line, or 4 lines, see nothing: an error, not a made-up height
+  EXPECT_THROW(obs.height(p, lo, hi, n, 1), std::exception);
+  EXPECT_THROW(obs.height(p, lo, hi, n, 4), std::exception);
+}

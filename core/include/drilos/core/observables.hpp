@@ -46,6 +46,8 @@ struct LaserLineSettings {
   double margin = 0.0;      // [m] distance kept from each lateral wall at the line's ends
   bool misses_see_floor = false;  // a point that hits no sphere: false = left out of the
                                   // mean; true = counts with the box floor height
+  bool allow_empty = false;  // a line that hits no sphere: false = drilos::Error; true = n_hits
+                            // 0 and mean_height NaN (one of several parallel lines)
 };
 
 struct LaserLine {
