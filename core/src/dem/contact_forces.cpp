@@ -359,47 +359,47 @@ using M4 = decltype(D4{} < D4{});  // lane masks (all bits set / clear)
 inline D4 bc(double a) { return _mm256_set1_pd(a); }
 inline D4 vsqrt(D4 a) { return _mm256_sqrt_pd(a); }
 
-// 4×4 transpose of rows a, b, c, d.
-inline void transpose4(D4& a, D4& b, D4& c, D4& d) {
-  const D4 t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-  const D4 t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
-  a = _mm256_permute2f128_pd(t0, t2, 0x20);
-  b = _mm256_permute2f128_pd(t1, t3, 0x20);
-  c = _mm256_permute2f128_pd(t0, t2, 0x31);
-  d = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
-// Components of the packed records (4 doubles, aligned) of particles idx[0..3].
+// Components of the packed records (4 doubles, aligned) of particles idx[0..3]: the low and
+// high halves of records 0|2 and 1|3 are loaded into one register each (an insert from
+// memory, no cross-lane shuffle), then unpacked within the 128-bit lanes.
 inline void load_records(const double* base, const std::int32_t* idx, D4& a, D4& b, D4& c, D4& d) {
-  a = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[0]));
-  b = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[1]));
-  c = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[2]));
-  d = _mm256_load_pd(base + 4 * static_cast<std::size_t>(idx[3]));
-  transpose4(a, b, c, d);
+  const double* r0 = base + 4 * static_cast<std::size_t>(idx[0]);
+  const double* r1 = base + 4 * static_cast<std::size_t>(idx[1]);
+  const double* r2 = base + 4 * static_cast<std::size_t>(idx[2]);
+  const double* r3 = base + 4 * static_cast<std::size_t>(idx[3]);
+  const D4 lo02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r0)), _mm_load_pd(r2), 1);  // x0 y0 x2 y2
+  const D4 lo13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r1)), _mm_load_pd(r3), 1);  // x1 y1 x3 y3
+  const D4 hi02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r0 + 2)), _mm_load_pd(r2 + 2), 1);
+  const D4 hi13 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(r1 + 2)), _mm_load_pd(r3 + 2), 1);
+  a = _mm256_unpacklo_pd(lo02, lo13);  // x0 x1 x2 x3
+  b = _mm256_unpackhi_pd(lo02, lo13);
+  c = _mm256_unpacklo_pd(hi02, hi13);
+  d = _mm256_unpackhi_pd(hi02, hi13);
 }
 
-// Components of 4 consecutive Vec3 (12 doubles, no read outside them).
+// Components of 4 consecutive Vec3 (12 doubles, no read outside them): 128-bit halves
+// inserted into (x0 y0 | x2 y2), (x1 y1 | x3 y3), (z0 x1 | z2 x3), (y1 z1 | y3 z3), then
+// unpacked and blended within the 128-bit lanes.
 inline void load_vec3x4(const Vec3* p, D4& x, D4& y, D4& z) {
   const double* s = p->data();
-  D4 r0 = _mm256_loadu_pd(s);                                        // x0 y0 z0 x1
-  D4 r1 = _mm256_loadu_pd(s + 3);                                    // x1 y1 z1 x2
-  D4 r2 = _mm256_loadu_pd(s + 6);                                    // x2 y2 z2 x3
-  D4 r3 = _mm256_permute4x64_pd(_mm256_loadu_pd(s + 8), 0x39);      // x3 y3 z3 z2
-  transpose4(r0, r1, r2, r3);
-  x = r0, y = r1, z = r2;
+  const D4 a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(s)), _mm_loadu_pd(s + 6), 1);
+  const D4 b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(s + 3)), _mm_loadu_pd(s + 9), 1);
+  const D4 c = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(s + 2)), _mm_loadu_pd(s + 8), 1);
+  const D4 d = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(s + 4)), _mm_loadu_pd(s + 10), 1);
+  x = _mm256_unpacklo_pd(a, b);
+  y = _mm256_unpackhi_pd(a, b);
+  z = _mm256_blend_pd(c, d, 0xA);
 }
 
 // Stores 4 consecutive Vec3 from their components (12 doubles, no write outside them).
 inline void store_vec3x4(Vec3* p, D4 x, D4 y, D4 z) {
   double* s = p->data();
-  D4 t0 = x, t1 = y, t2 = z, t3 = z;
-  transpose4(t0, t1, t2, t3);  // t_l = (x_l, y_l, z_l, z_l)
-  const D4 r0 = _mm256_blend_pd(t0, _mm256_permute4x64_pd(t1, 0x00), 0x8);  // x0 y0 z0 x1
-  const D4 r1 = _mm256_blend_pd(_mm256_permute4x64_pd(t1, 0x09), _mm256_permute4x64_pd(t2, 0x40), 0xC);  // y1 z1 x2 y2
-  const D4 r2 = _mm256_blend_pd(_mm256_permute4x64_pd(t2, 0x02), _mm256_permute4x64_pd(t3, 0x90), 0xE);  // z2 x3 y3 z3
-  _mm256_storeu_pd(s, r0);
-  _mm256_storeu_pd(s + 4, r1);
-  _mm256_storeu_pd(s + 8, r2);
+  const D4 a = _mm256_unpacklo_pd(x, y);  // x0 y0 | x2 y2
+  const D4 c = _mm256_blend_pd(z, x, 0xA);  // z0 x1 | z2 x3
+  const D4 d = _mm256_unpackhi_pd(y, z);  // y1 z1 | y3 z3
+  _mm256_storeu_pd(s, _mm256_permute2f128_pd(a, c, 0x20));      // x0 y0 z0 x1
+  _mm256_storeu_pd(s + 4, _mm256_permute2f128_pd(d, a, 0x30));  // y1 z1 x2 y2
+  _mm256_storeu_pd(s + 8, _mm256_permute2f128_pd(c, d, 0x31));  // z2 x3 y3 z3
 }
 
 // Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
