@@ -402,10 +402,40 @@ inline void store_vec3x4(Vec3* p, D4 x, D4 y, D4 z) {
   _mm256_storeu_pd(s + 8, _mm256_permute2f128_pd(c, d, 0x31));  // z2 x3 y3 z3
 }
 
+// The first part of a chunk, which only reads the positions and the contacts' own history:
+// unit normals, penetrations and the tilt of the shear history out of the new tangent
+// plane. contact_block() computes it one chunk ahead, so that its square roots and divides
+// (the longest latencies of the law) run while the previous chunk finishes.
+struct ChunkGeometry {
+  D4 ri, rj, dist2, rsum, nx, ny, nz, pen;
+  D4 sx0, sy0, sz0, fs_n, eps;
+};
+
+__attribute__((always_inline)) inline ChunkGeometry chunk_geometry(const Kernel& K, std::size_t k0) {
+  const D4 zero = bc(0.0), one = bc(1.0);
+  ChunkGeometry g;
+  D4 xi, yi, zi, xj, yj, zj;
+  load_records(K.pk_x, K.ci + k0, xi, yi, zi, g.ri);
+  load_records(K.pk_x, K.cj + k0, xj, yj, zj, g.rj);
+  const D4 dx = xj - xi, dy = yj - yi, dz = zj - zi;
+  g.dist2 = dx * dx + dy * dy + dz * dz;
+  g.rsum = g.ri + g.rj;
+  const D4 dist = vsqrt(g.dist2);
+  const D4 inv = one / dist;
+  g.nx = dx * inv, g.ny = dy * inv, g.nz = dz * inv;
+  g.pen = g.rsum - dist;
+  load_vec3x4(K.shear + k0, g.sx0, g.sy0, g.sz0);
+  const D4 mag2 = g.sx0 * g.sx0 + g.sy0 * g.sy0 + g.sz0 * g.sz0;
+  g.fs_n = g.sx0 * g.nx + g.sy0 * g.ny + g.sz0 * g.nz;
+  g.eps = mag2 > zero ? g.fs_n * g.fs_n / mag2 : zero;  // |Fs| = 0: nothing to turn
+  return g;
+}
+
 // Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
 // or frictional, sliding included) without a break or an end, or a plain pair that stays
 // apart. The other lanes are then redone by scalar_contact from their unchanged history.
-__attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::size_t k0, double* part) {
+__attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::size_t k0, const ChunkGeometry& g,
+                                                        double* part) {
   const std::int32_t* ii = K.ci + k0;
   const std::int32_t* jj = K.cj + k0;
   const D4 zero = bc(0.0), one = bc(1.0), half = bc(0.5);
@@ -419,17 +449,9 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
   const M4 touching = (fl & static_cast<long>(kTouching)) != none;
   const M4 bonded = (fl & static_cast<long>(kBonded)) != none;
   const M4 broken = (fl & static_cast<long>(kBrokenBond)) != none;
-  // Geometry: unit normal i → j, penetration δ, D = δ − δ0, Fn = kn D
-  D4 xi, yi, zi, ri, xj, yj, zj, rj, pad;
-  load_records(K.pk_x, ii, xi, yi, zi, ri);
-  load_records(K.pk_x, jj, xj, yj, zj, rj);
-  const D4 dx = xj - xi, dy = yj - yi, dz = zj - zi;
-  const D4 dist2 = dx * dx + dy * dy + dz * dz;
-  const D4 rsum = ri + rj;
-  const D4 dist = vsqrt(dist2);
-  const D4 inv = one / dist;
-  const D4 nx = dx * inv, ny = dy * inv, nz = dz * inv;
-  const D4 pen = rsum - dist;
+  // Geometry (unit normal i → j, penetration δ), D = δ − δ0, Fn = kn D
+  const D4 ri = g.ri, rj = g.rj, dist2 = g.dist2, rsum = g.rsum, nx = g.nx, ny = g.ny, nz = g.nz, pen = g.pen;
+  D4 pad;
   const D4 big_d = pen - _mm256_loadu_pd(K.rest + k0);
   const D4 fn = _mm256_loadu_pd(K.kn + k0) * big_d;
   // A plain pair apart that was apart: no force, nothing changes
@@ -448,11 +470,7 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
   D4 wxi, wyi, wzi, wxj, wyj, wzj;
   load_records(K.pk_w, ii, wxi, wyi, wzi, pad);
   load_records(K.pk_w, jj, wxj, wyj, wzj, pad);
-  D4 sx0, sy0, sz0;
-  load_vec3x4(K.shear + k0, sx0, sy0, sz0);
-  const D4 mag2 = sx0 * sx0 + sy0 * sy0 + sz0 * sz0;
-  const D4 fs_n = sx0 * nx + sy0 * ny + sz0 * nz;
-  const D4 eps = mag2 > zero ? fs_n * fs_n / mag2 : zero;  // |Fs| = 0: nothing to turn
+  const D4 sx0 = g.sx0, sy0 = g.sy0, sz0 = g.sz0, fs_n = g.fs_n, eps = g.eps;
   const M4 small = eps < bc(1e-6);
   const D4 scale = _mm256_movemask_pd(std::bit_cast<D4>(small)) == 0xF
                        ? one + half * eps  // (the usual case: no square root on the critical path)
@@ -635,13 +653,23 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
 }
 #endif
 
-// The contacts of the particles of block b, in contact order.
+// The contacts of the particles of block b, in contact order (the geometry of each chunk of
+// 4 computed while the chunk before it is evaluated).
 void contact_block(const Kernel& K, std::size_t b, double* part) {
   part[kSlotBreaks] = 0.0;
   std::size_t k = static_cast<std::size_t>(K.offset[b * kBlock]);
   const auto k_end = static_cast<std::size_t>(K.offset[block_end(K, b)]);
 #ifdef DRILOS_DEM_SIMD
-  for (; k + 4 <= k_end; k += 4) contact_chunk(K, k, part);
+  if (k + 4 <= k_end) {
+    ChunkGeometry g = chunk_geometry(K, k);
+    for (; k + 8 <= k_end; k += 4) {
+      const ChunkGeometry next = chunk_geometry(K, k + 4);
+      contact_chunk(K, k, g, part);
+      g = next;
+    }
+    contact_chunk(K, k, g, part);
+    k += 4;
+  }
 #endif
   for (; k < k_end; ++k) scalar_contact(K, k, part);
 }
