@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "dem/dem_internal.hpp"
 
@@ -551,11 +552,15 @@ inline void store3(Vec3& a, D4 v) {
   _mm_storeu_pd(a.data(), _mm256_castpd256_pd128(v));
   _mm_store_sd(a.data() + 2, _mm256_extractf128_pd(v, 1));
 }
-// |v|² over x, y, z, summed in that order
-inline double norm2_3(D4 v) {
-  alignas(32) double t[4];
-  _mm256_store_pd(t, v * v);
-  return t[0] + t[1] + t[2];
+// (|a|², |b|², |c|², 0) over x, y, z, each summed (x² + y²) + z²: a 4×4 transpose of the
+// squares in registers (no round trip through memory).
+inline D4 norms2_3(D4 a, D4 b, D4 c) {
+  a *= a, b *= b, c *= c;
+  const D4 t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);  // (ax bx | az bz), (ay by | ·)
+  const D4 t2 = _mm256_unpacklo_pd(c, bc(0.0)), t3 = _mm256_unpackhi_pd(c, bc(0.0));
+  const D4 x = _mm256_permute2f128_pd(t0, t2, 0x20), y = _mm256_permute2f128_pd(t1, t3, 0x20);
+  const D4 z = _mm256_permute2f128_pd(t0, t2, 0x31);
+  return (x + y) + z;
 }
 // Cundall damping of an acceleration (a_k ← a_k (1 − λ sign(a_k (v_k + a_k dt/2))))
 inline D4 damp4(D4 a, D4 v, D4 lambda, D4 half_dt) {
@@ -594,6 +599,7 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
   std::fill(part, part + 24, 0.0);
   double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
   const D4 zero = bc(0.0), dt = bc(K.lf.dt), half_dt = bc(K.lf.half_dt), lambda = bc(K.lf.lambda);
+  const D4 inf = bc(std::numeric_limits<double>::infinity());
   const bool damped = K.lf.lambda > 0.0;
   const D4 g = load3(K.g);
   for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
@@ -618,7 +624,8 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
     if (has_gravity) fp += bc(mass[p]) * g;
     store3(force[p], fp);
     store3(torque[p], tp);
-    if (!std::isfinite(norm2_3(fp) + norm2_3(tp))) {  // (both ≥ 0: finite iff each is)
+    // Finite resultants: |F|², |T|² below infinity (false for NaN)
+    if (_mm256_movemask_pd(std::bit_cast<D4>(norms2_3(fp, tp, zero) < inf)) != 0xF) {
       if (bad_force < 0.0) bad_force = static_cast<double>(p);
       continue;
     }
@@ -643,9 +650,12 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
     store3(v[p], v1);
     store3(omega[p], w1);
     // Health: finite, and no jump of more than a fraction of the radius in one step
-    if (!(norm2_3(dx) <= max_ratio2 * r * r && std::isfinite(norm2_3(w1))) && bad_motion < 0.0)
-      bad_motion = static_cast<double>(p);
-    if (norm2_3(x1 - load3(x_ref[p])) > half_skin2) moved = 1.0;
+    // and the neighbour-list test (lanes: |dx|², |ω|², |x − x_ref|², 0 against their bounds)
+    const D4 lim = _mm256_setr_pd(max_ratio2 * r * r, std::numeric_limits<double>::infinity(), half_skin2, 0.0);
+    const D4 nm = norms2_3(dx, w1, x1 - load3(x_ref[p]));
+    const int within = _mm256_movemask_pd(std::bit_cast<D4>(nm <= lim)) & _mm256_movemask_pd(std::bit_cast<D4>(nm < inf));
+    if ((within & 3) != 3 && bad_motion < 0.0) bad_motion = static_cast<double>(p);
+    if (!(within & 4)) moved = 1.0;
   }
   part[kSlotMoved] = moved;
   part[kSlotBadForce] = bad_force;
