@@ -41,9 +41,10 @@ namespace {
 // [w * 4 + 0..3] wall w force, stiffness, energy, count; then the slots below
 constexpr std::size_t kStride = 32;
 constexpr std::size_t kSlotBreaks = 24;     // bonds broken in the block's contacts
-constexpr std::size_t kSlotMoved = 25;      // 1: a particle moved > skin / 2 since the rebuild
+constexpr std::size_t kSlotMoved = 25;      // largest squared displacement since the rebuild [m²]
 constexpr std::size_t kSlotBadForce = 26;   // lowest particle with a non-finite force, −1 none
 constexpr std::size_t kSlotBadMotion = 27;  // lowest particle with runaway motion, −1 none
+constexpr std::size_t kSlotMoved2 = 28;     // second largest (another particle) [m²]
 
 struct ActiveWall {
   int index, axis;
@@ -104,7 +105,7 @@ struct Kernel {
   bool has_gravity;
   Leapfrog lf;
   double max_ratio2;
-  double half_skin2;
+  double skin;
   double* blk;
 };
 
@@ -170,8 +171,7 @@ Kernel make_kernel(const Model& model, State& s) {
   K.has_gravity = !model.settings.gravity_m_s2.isZero();
   K.lf = Leapfrog{K.dt, 0.5 * K.dt, model.settings.local_damping};
   K.max_ratio2 = model.settings.max_step_displacement_ratio * model.settings.max_step_displacement_ratio;
-  const double half_skin = 0.5 * model.verlet_skin;
-  K.half_skin2 = half_skin * half_skin;
+  K.skin = model.verlet_skin;
   if (s.scratch_block.size() < K.nb * kStride) s.scratch_block.assign(K.nb * kStride, 0.0);
   K.blk = s.scratch_block.data();
   return K;
@@ -593,11 +593,12 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
   Vec3* __restrict x = K.x;
   Vec3* __restrict v = K.v;
   Vec3* __restrict omega = K.omega;
-  const double max_ratio2 = K.max_ratio2, half_skin2 = K.half_skin2;
+  const double max_ratio2 = K.max_ratio2;
   const bool has_gravity = K.has_gravity;
   const int n_walls = K.n_walls;
   std::fill(part, part + 24, 0.0);
-  double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
+  LargestTwo moved;
+  double bad_force = -1.0, bad_motion = -1.0;
   const D4 zero = bc(0.0), dt = bc(K.lf.dt), half_dt = bc(K.lf.half_dt), lambda = bc(K.lf.lambda);
   const D4 inf = bc(std::numeric_limits<double>::infinity());
   const bool damped = K.lf.lambda > 0.0;
@@ -650,14 +651,15 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
     store3(v[p], v1);
     store3(omega[p], w1);
     // Health: finite, and no jump of more than a fraction of the radius in one step
-    // and the neighbour-list test (lanes: |dx|², |ω|², |x − x_ref|², 0 against their bounds)
-    const D4 lim = _mm256_setr_pd(max_ratio2 * r * r, std::numeric_limits<double>::infinity(), half_skin2, 0.0);
+    // (lanes |dx|², |ω|² against their bounds); the displacement since the rebuild (lane 2)
+    const D4 lim = _mm256_setr_pd(max_ratio2 * r * r, std::numeric_limits<double>::infinity(), 0.0, 0.0);
     const D4 nm = norms2_3(dx, w1, x1 - load3(x_ref[p]));
     const int within = _mm256_movemask_pd(std::bit_cast<D4>(nm <= lim)) & _mm256_movemask_pd(std::bit_cast<D4>(nm < inf));
     if ((within & 3) != 3 && bad_motion < 0.0) bad_motion = static_cast<double>(p);
-    if (!(within & 4)) moved = 1.0;
+    moved.add(_mm_cvtsd_f64(_mm256_extractf128_pd(nm, 1)));
   }
-  part[kSlotMoved] = moved;
+  part[kSlotMoved] = moved.d1;
+  part[kSlotMoved2] = moved.d2;
   part[kSlotBadForce] = bad_force;
   part[kSlotBadMotion] = bad_motion;
 }
@@ -689,7 +691,8 @@ void contact_block(const Kernel& K, std::size_t b, double* part) {
 // copy and the neighbour-list displacement test.
 void particle_block(const Kernel& K, std::size_t b, double* part, bool advance) {
   std::fill(part, part + 24, 0.0);
-  double moved = 0.0, bad_force = -1.0, bad_motion = -1.0;
+  LargestTwo moved;
+  double bad_force = -1.0, bad_motion = -1.0;
   for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
     Vec3 fp = Vec3::Zero(), tp = Vec3::Zero();
     for (std::int32_t kk = K.offset[p]; kk < K.offset[p + 1]; ++kk) {
@@ -721,9 +724,10 @@ void particle_block(const Kernel& K, std::size_t b, double* part, bool advance) 
     double* pv = K.pk_v + 4 * p;
     double* pw = K.pk_w + 4 * p;
     for (int a = 0; a < 3; ++a) px[a] = K.x[p][a], pv[a] = K.v[p][a], pw[a] = K.omega[p][a];
-    if ((K.x[p] - K.x_ref[p]).squaredNorm() > K.half_skin2) moved = 1.0;
+    moved.add((K.x[p] - K.x_ref[p]).squaredNorm());
   }
-  part[kSlotMoved] = moved;
+  part[kSlotMoved] = moved.d1;
+  part[kSlotMoved2] = moved.d2;
   part[kSlotBadForce] = bad_force;
   part[kSlotBadMotion] = bad_motion;
 }
@@ -739,6 +743,16 @@ bool any_block(const Kernel& K, std::size_t slot) {
   for (std::size_t b = 0; b < K.nb; ++b)
     if (K.blk[b * kStride + slot] > 0.0) return true;
   return false;
+}
+
+// The neighbour list needs a rebuild: the two largest displacements over the blocks.
+bool list_outdated(const Kernel& K) {
+  LargestTwo top;
+  for (std::size_t b = 0; b < K.nb; ++b) {
+    top.add(K.blk[b * kStride + kSlotMoved]);
+    top.add(K.blk[b * kStride + kSlotMoved2]);
+  }
+  return top.outdated(K.skin);
 }
 
 // Crack records of the bonds broken in this step, in contact order (positions of the step).
@@ -843,7 +857,7 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
 #endif
         }
         const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
-        moved = any_block(K, kSlotMoved);
+        moved = list_outdated(K);
         taken = t + 1;
         failed = bad;
         if (bad || moved) break;
@@ -871,7 +885,7 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
 #endif
         }
         const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
-        const bool mv = any_block(K, kSlotMoved);
+        const bool mv = list_outdated(K);
         if (bad || mv || t + 1 == todo) {
 #pragma omp master
           {

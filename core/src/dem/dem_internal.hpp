@@ -97,6 +97,21 @@ void run_steps(const Model& model, State& state, std::int64_t n);
 void finish_contacts(const Model& model, Contacts& c);
 
 // Sizes every per-particle buffer of a state for the model.
+
+// The two largest squared displacements since the last neighbour rebuild (of two different
+// particles). The list holds every pair closer than R_i + R_j + skin at the rebuild, and a
+// pair's gap closes by at most the sum of its two displacements: the list stays valid while
+// the two largest displacements add up to no more than the skin. (A single rattler may so
+// travel a whole skin; when every particle moves alike this is the usual skin / 2 rule.)
+struct LargestTwo {
+  double d1 = 0.0, d2 = 0.0;  // [m²] d1 ≥ d2
+  void add(double e2) {
+    if (!(e2 > d2)) return;  // (NaN: the motion check reports it)
+    if (e2 > d1) d2 = d1, d1 = e2;
+    else d2 = e2;
+  }
+  bool outdated(double skin) const { return std::sqrt(d1) + std::sqrt(d2) > skin; }
+};
 void size_buffers(const Model& model, State& state);
 
 }  // namespace drilos::core::detail

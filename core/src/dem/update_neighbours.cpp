@@ -2,9 +2,10 @@
 //
 // The list holds every pair (i < j) closer than R_i + R_j + skin at the last rebuild, every
 // intact bond and every broken bond whose spheres have not separated yet. It is rebuilt
-// only when some particle moved more than skin / 2 since the last rebuild, so no contact
-// can appear between two rebuilds outside the list. Rebuilding carries the contact history
-// (shear force, flags, rest state) over by (i, j): both lists are sorted by (i, j).
+// only when the two largest displacements since the last rebuild add up to more than the
+// skin (detail::LargestTwo), so no contact can appear between two rebuilds outside the
+// list. Rebuilding carries the contact history (shear force, flags, rest state) over by
+// (i, j): both lists are sorted by (i, j).
 #include <algorithm>
 #include <cmath>
 
@@ -170,17 +171,11 @@ void rebuild(const Model& model, State& s) {
 
 void update_neighbours(const Model& model, State& s, bool force_rebuild) {
   if (!force_rebuild && s.neighbours_valid) {
-    // Rebuild only when a particle moved more than half the skin since the last rebuild
-    const double half = 0.5 * model.verlet_skin;
-    const double limit = half * half;
-    const std::size_t n = model.n_particles;
-    const Vec3* x = s.position.data();
-    const Vec3* x0 = s.reference_position.data();
-    int moved = 0;
-#pragma omp parallel for num_threads(detail::thread_count(model)) schedule(static) reduction(| : moved)
-    for (std::size_t p = 0; p < n; ++p)
-      if ((x[p] - x0[p]).squaredNorm() > limit) moved = 1;
-    if (!moved) return;
+    // Rebuild only when the two largest displacements since the last rebuild exceed the skin
+    detail::LargestTwo top;
+    for (std::size_t p = 0; p < model.n_particles; ++p)
+      top.add((s.position[p] - s.reference_position[p]).squaredNorm());
+    if (!top.outdated(model.verlet_skin)) return;
   }
   detail::rebuild(model, s);
 }

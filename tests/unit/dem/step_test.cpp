@@ -52,7 +52,8 @@ TEST(Equilibrate, StepCapIsReported) {
 }
 
 TEST(Step, NeighbourListIsRebuiltOnlyAfterHalfSkinMotion) {
-  // Uniform drift v: a rebuild every time the drift exceeds skin / 2
+  // Uniform drift v: every particle moves alike, so the two largest displacements pass the
+  // skin, and the list is rebuilt, every time the drift passes skin / 2
   Scene sc = loaded_packing(0.0);
   test::walls_off(sc.state);
   const double dt = sc.state.dt_s;
@@ -63,4 +64,73 @@ TEST(Step, NeighbourListIsRebuiltOnlyAfterHalfSkinMotion) {
   const auto r0 = sc.state.n_neighbour_rebuilds;
   steps(sc.model, sc.state, n_steps);
   EXPECT_EQ(sc.state.n_neighbour_rebuilds - r0, 6);
+}
+
+namespace {
+// Rebuild count and the displacement of sphere 0 at the first rebuild, for two spheres of
+// radius R whose gap is 1.5 skins, sphere 0 moving towards sphere 1 at v0 and sphere 1 at
+// v1 (undamped, free space), stepped until they have separated again.
+struct Approach {
+  std::int64_t rebuilds_before_contact = 0;
+  double first_rebuild_displacement = -1.0;  // [m] of sphere 0
+  double skin = 0.0, step_length = 0.0;      // [m]
+  Vec3 v_after[2];
+};
+Approach approach(double v0_in_skins, double v1_in_skins) {
+  const double r = 1e-3;
+  DemSettings set;
+  set.n_threads = 1;
+  set.local_damping = 0.0;
+  set.dt_safety = 0.02;  // ~100 steps per contact: restitution 1 to well within 1 %
+  Packing p0 = test::two_spheres(r, r, 2.0 * r);  // for the skin and time step only
+  const double skin = make_model(p0, {MaterialParams{}}, set).verlet_skin;
+  Packing p = test::two_spheres(r, r, 2.0 * r + 1.5 * skin);
+  const Model model = make_model(p, {MaterialParams{}}, set);
+  State s = make_state(model, p);
+  test::walls_off(s);
+  const double v_unit = skin / (400.37 * s.dt_s);  // a skin in ~400 steps (no step ends on it)
+  s.velocity[0] = Vec3(v0_in_skins * v_unit, 0, 0);
+  s.velocity[1] = Vec3(-v1_in_skins * v_unit, 0, 0);
+  Approach a;
+  a.skin = skin;
+  a.step_length = std::max(v0_in_skins, v1_in_skins) * v_unit * s.dt_s;
+  const Vec3 x0 = s.position[0];
+  const std::int64_t r0 = s.n_neighbour_rebuilds;
+  bool touched = false;
+  for (int k = 0; k < 20000; ++k) {
+    step(model, s);
+    const double gap = (s.position[1] - s.position[0]).norm() - 2.0 * r;
+    if (!touched && s.n_neighbour_rebuilds > r0 && a.first_rebuild_displacement < 0.0)
+      a.first_rebuild_displacement = (s.reference_position[0] - x0).norm();
+    if (gap < 0.0) touched = true;
+    if (!touched) a.rebuilds_before_contact = s.n_neighbour_rebuilds - r0;
+    if (touched && gap > 0.5 * skin) break;
+  }
+  a.v_after[0] = s.velocity[0] / v_unit;
+  a.v_after[1] = s.velocity[1] / v_unit;
+  return a;
+}
+}  // namespace
+
+TEST(Step, OneMovingSphereTravelsAWholeSkinBeforeARebuildAndMissesNoContact) {
+  // Only sphere 0 moves: the list is valid until it has moved a whole skin (the gap of any
+  // unlisted pair was > skin), then the rebuild lists the pair before they touch
+  const Approach one = approach(1.0, 0.0);
+  EXPECT_EQ(one.rebuilds_before_contact, 1);  // (the skin / 2 rule: 2, at 0.5 and 1 skin)
+  EXPECT_GT(one.first_rebuild_displacement, one.skin);
+  EXPECT_LE(one.first_rebuild_displacement, one.skin + 1.01 * one.step_length);
+  // the collision happened: undamped equal spheres exchange their velocities
+  EXPECT_NEAR(one.v_after[0].x(), 0.0, 0.01);
+  EXPECT_NEAR(one.v_after[1].x(), 1.0, 0.01);
+}
+
+TEST(Step, TwoApproachingSpheresRebuildAfterHalfASkinEach) {
+  // Both move: their gap closes by the sum of the displacements, so the rebuild comes when
+  // each has moved half a skin
+  const Approach two = approach(1.0, 1.0);
+  EXPECT_GE(two.rebuilds_before_contact, 1);
+  EXPECT_GT(two.first_rebuild_displacement, 0.5 * two.skin);
+  EXPECT_LE(two.first_rebuild_displacement, 0.5 * two.skin + 1.01 * two.step_length);
+  EXPECT_NEAR(two.v_after[0].x(), -1.0, 0.01);
+  EXPECT_NEAR(two.v_after[1].x(), 1.0, 0.01);
 }

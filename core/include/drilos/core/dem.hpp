@@ -55,7 +55,8 @@ struct DemSettings {
   double dt_safety = 0.8;         // time step = dt_safety × critical step, in (0, 1] [-]
   double fixed_dt_s = 0.0;        // > 0: use this time step [s] instead of the critical one
   double verlet_skin_ratio = 0.2; // Verlet skin = ratio × mean radius [-]; neighbour lists are
-                                  // rebuilt when a particle (or a wall) moved > skin / 2
+                                  // rebuilt when the two largest particle displacements
+                                  // since the last rebuild add up to more than the skin
   double bond_detection_gap_ratio = 0.0;  // find_bond_pairs(): a pair is bondable when its
                                           // gap ≤ ratio × min(R1, R2) [-]
   bool rebond = false;            // a broken bond re-forms (with its strength) on re-contact
