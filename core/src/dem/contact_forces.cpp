@@ -527,18 +527,17 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
     fsy *= slide;
     fsz *= slide;
   }
-  // Force on j, torques a n × (−F) on j and on i; zero for the idle lanes
+  // Force on j, torques a n × (−F) on j and on i; an idle lane carries no force (its
+  // history is zero and stays zero)
+  const D4 fn_o = idle ? zero : fn;
+  fsx = idle ? zero : fsx, fsy = idle ? zero : fsy, fsz = idle ? zero : fsz;
   const D4 tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
-  store_vec3x4(K.f_out + k0, idle ? zero : fn * nx + fsx, idle ? zero : fn * ny + fsy, idle ? zero : fn * nz + fsz);
-  store_vec3x4(K.tj_out + k0, idle ? zero : -(arm_j * tqx), idle ? zero : -(arm_j * tqy),
-               idle ? zero : -(arm_j * tqz));
-  store_vec3x4(K.ti_out + k0, idle ? zero : -(arm_i * tqx), idle ? zero : -(arm_i * tqy),
-               idle ? zero : -(arm_i * tqz));
-  _mm256_storeu_pd(K.fn_out + k0, idle ? zero : fn);
-  // The history of the common lanes (an idle lane keeps its zero history); flags and rest
-  // state do not change
-  const M4 keep = rare | idle;
-  store_vec3x4(K.shear + k0, keep ? sx0 : fsx, keep ? sy0 : fsy, keep ? sz0 : fsz);
+  store_vec3x4(K.f_out + k0, fn_o * nx + fsx, fn_o * ny + fsy, fn_o * nz + fsz);
+  store_vec3x4(K.tj_out + k0, -(arm_j * tqx), -(arm_j * tqy), -(arm_j * tqz));
+  store_vec3x4(K.ti_out + k0, -(arm_i * tqx), -(arm_i * tqy), -(arm_i * tqz));
+  _mm256_storeu_pd(K.fn_out + k0, fn_o);
+  // The history of the common lanes; flags and rest state do not change
+  store_vec3x4(K.shear + k0, rare ? sx0 : fsx, rare ? sy0 : fsy, rare ? sz0 : fsz);
   unsigned bits = static_cast<unsigned>(_mm256_movemask_pd(std::bit_cast<D4>(rare)));
   while (bits != 0) {
     scalar_contact(K, k0 + static_cast<std::size_t>(std::countr_zero(bits)), part);
