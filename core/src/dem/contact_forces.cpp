@@ -561,6 +561,12 @@ inline D4 norms2_3(D4 a, D4 b, D4 c) {
   const D4 z = _mm256_permute2f128_pd(t0, t2, 0x31);
   return (x + y) + z;
 }
+// Lanes where the sphere (centre xr, radius r) reaches within 1e-9 r of the lower or upper
+// wall of that axis (a superset of the wall contacts that add_wall_forces finds).
+inline M4 near_wall(D4 xr, double r, D4 wall_lo, D4 wall_hi) {
+  const D4 reach = bc(r * (1.0 + 1e-9));
+  return ((xr - reach) < wall_lo) | ((xr + reach) > wall_hi);
+}
 // Cundall damping of an acceleration (a_k ← a_k (1 − λ sign(a_k (v_k + a_k dt/2))))
 inline D4 damp4(D4 a, D4 v, D4 lambda, D4 half_dt) {
   const D4 zero = bc(0.0);
@@ -602,6 +608,19 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
   const D4 inf = bc(std::numeric_limits<double>::infinity());
   const bool damped = K.lf.lambda > 0.0;
   const D4 g = load3(K.g);
+  // Wall prefilter: a particle whose sphere is clear of every active wall (by a margin far
+  // above rounding) skips the exact wall test. Lanes x, y, z: lower walls' positions (−inf
+  // when off), upper walls' (+inf); lane 3 never touches.
+  alignas(32) double wlo[4], whi[4];
+  for (int a = 0; a < 4; ++a) {
+    wlo[a] = -std::numeric_limits<double>::infinity();
+    whi[a] = std::numeric_limits<double>::infinity();
+  }
+  for (int q = 0; q < n_walls; ++q) {
+    const ActiveWall& w = K.walls[q];
+    (w.inward > 0.0 ? wlo : whi)[w.axis] = K.wall_state[w.index].position_m;
+  }
+  const D4 wall_lo = _mm256_load_pd(wlo), wall_hi = _mm256_load_pd(whi);
   for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
     D4 fp = zero, tp = zero;
     for (std::int32_t kk = offset[p]; kk < offset[p + 1]; ++kk) {
@@ -610,7 +629,7 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
       tp += load3(ti_out[k]);
     }
     const double r = radius[p];
-    if (n_walls > 0) {
+    if (n_walls > 0 && _mm256_movemask_pd(std::bit_cast<D4>(near_wall(_mm256_load_pd(pk_x + 4 * p), r, wall_lo, wall_hi))) != 0) {
       alignas(32) double fw4[4] = {0.0, 0.0, 0.0, 0.0};
       add_wall_forces(K, p, part, fw4);
       fp += _mm256_load_pd(fw4);
