@@ -4,11 +4,12 @@
 // their ratio to the target (50 M contact updates / s / core) and to a typical established
 // DEM code (~5 M).
 //
-//   build/release/tests/bench/bench_dem [n_particles] [n_steps] [--shuffle]
+//   build/release/tests/bench/bench_dem [n_particles] [n_steps] [--shuffle] [--repeat N (3)]
 #include <omp.h>
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -96,15 +97,28 @@ void report(const char* label, int threads, const Result& r, std::size_t n) {
               static_cast<double>(n) * static_cast<double>(r.steps) / r.cpu_seconds);
 }
 
+// Median and best of a set of rates
+struct Spread {
+  double median = 0, best = 0;
+};
+Spread spread(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size();
+  return {m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]), v.back()};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   test::BondedPackingSpec spec;
   std::int64_t n_steps = 1000;
+  int repeats = 3;
   int pos = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--shuffle") == 0) {
       spec.shuffle = true;
+    } else if (std::strcmp(argv[a], "--repeat") == 0 && a + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++a]));
     } else if (pos == 0) {
       spec.n_particles = static_cast<std::size_t>(std::atol(argv[a]));
       ++pos;
@@ -119,18 +133,34 @@ int main(int argc, char** argv) {
   for (const auto& b : packing.bonds) ++per[static_cast<std::size_t>(b.i)], ++per[static_cast<std::size_t>(b.j)];
   int lo = 1 << 30, hi = 0;
   for (int k : per) lo = std::min(lo, k), hi = std::max(hi, k);
-  std::printf("bench_dem: %zu spheres, %zu bonds (%.2f per sphere, min %d, max %d), %s order, %lld steps; "
-              "scene built in %.2f s\n",
+  std::printf("bench_dem: %zu spheres, %zu bonds (%.2f per sphere, min %d, max %d), %s order, %lld steps, "
+              "%d repeats; scene built in %.2f s\n",
               packing.size(), packing.bonds.size(), 2.0 * static_cast<double>(packing.bonds.size()) / static_cast<double>(packing.size()),
-              lo, hi, spec.shuffle ? "shuffled" : "lattice", static_cast<long long>(n_steps), t_build);
+              lo, hi, spec.shuffle ? "shuffled" : "lattice", static_cast<long long>(n_steps), repeats, t_build);
+  // 1 thread and all threads, interleaved (a machine whose speed drifts affects both alike)
   const int all = omp_get_max_threads();
-  const Result r1 = run(packing, 1, n_steps);
-  report("1 thread", 1, r1, packing.size());
+  std::vector<double> rate1, rate_all, speedup;
+  bool same_hash = true;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const Result r1 = run(packing, 1, n_steps);
+    report("1 thread", 1, r1, packing.size());
+    rate1.push_back(r1.contacts_per_step * static_cast<double>(r1.steps) / r1.seconds);
+    if (all > 1) {
+      const Result ra = run(packing, all, n_steps);
+      report("all threads", all, ra, packing.size());
+      rate_all.push_back(ra.contacts_per_step * static_cast<double>(ra.steps) / ra.seconds);
+      speedup.push_back(r1.seconds / ra.seconds);
+      same_hash = same_hash && r1.hash == ra.hash;
+    }
+  }
+  const Spread s1 = spread(rate1);
+  std::printf("summary (%d runs): 1 thread %.3e contact updates/s per core median, %.3e best (%.2f / %.2f x target 5.0e7)\n",
+              repeats, s1.median, s1.best, s1.median / 5e7, s1.best / 5e7);
   if (all > 1) {
-    const Result ra = run(packing, all, n_steps);
-    report("all threads", all, ra, packing.size());
-    std::printf("speed-up %.2f on %d threads; hash %s across thread counts\n", r1.seconds / ra.seconds, all,
-                r1.hash == ra.hash ? "identical" : "DIFFERENT");
+    const Spread sa = spread(rate_all), su = spread(speedup);
+    std::printf("summary (%d runs): %d threads %.3e total median (%.3e per core), %.3e best; speed-up %.2f median; "
+                "hash %s across thread counts\n",
+                repeats, all, sa.median, sa.median / all, sa.best, su.median, same_hash ? "identical" : "DIFFERENT");
   }
   return 0;
 }
