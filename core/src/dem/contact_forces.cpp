@@ -810,6 +810,31 @@ void record_cracks(const Model& model, State& s, const Kernel& K) {
   for (std::size_t b = 0; b < K.nb; ++b) record_cracks_block(model, s, K, b);
 }
 
+// A particle of the step had a non-finite resultant or a runaway motion.
+bool step_failed(const Kernel& K) {
+  return lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
+}
+
+// Resultants and leapfrog step of the particles of block b.
+void advance_block(const Kernel& K, std::size_t b, double* part) {
+#ifdef DRILOS_DEM_SIMD
+  particle_block_simd(K, b, part);
+#else
+  particle_block(K, b, part, true);
+#endif
+}
+
+// Inside a parallel region (orphaned work-sharing): every block's contacts, then the crack
+// records of the bonds broken in them (rare), in block order.
+void contact_pass(const Model& model, State& s, const Kernel& K) {
+#pragma omp for schedule(static)
+  for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
+  if (any_block(K, kSlotBreaks)) {
+#pragma omp single
+    record_cracks(model, s, K);
+  }
+}
+
 // Wall totals of the step, in block order.
 void sum_walls(State& s, const Kernel& K) {
   for (Wall& w : s.walls) w.force_N = w.stiffness_N_m = w.elastic_energy_J = 0.0, w.n_contacts = 0;
@@ -868,13 +893,9 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
           double* part = K.blk + b * kStride;
           contact_block(K, b, part);
           record_cracks_block(model, s, K, b);
-#ifdef DRILOS_DEM_SIMD
-          particle_block_simd(K, b, part);
-#else
-          particle_block(K, b, part, true);
-#endif
+          advance_block(K, b, part);
         }
-        const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
+        const bool bad = step_failed(K);
         moved = list_outdated(K);
         taken = t + 1;
         failed = bad;
@@ -888,21 +909,10 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
       for (std::int64_t t = 0; t < todo; ++t) {
 #pragma omp master
         if (t > 0) finish_step(model, s, K);
+        contact_pass(model, s, K);
 #pragma omp for schedule(static)
-        for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
-        if (any_block(K, kSlotBreaks)) {
-#pragma omp single
-          record_cracks(model, s, K);
-        }
-#pragma omp for schedule(static)
-        for (std::size_t b = 0; b < K.nb; ++b) {
-#ifdef DRILOS_DEM_SIMD
-          particle_block_simd(K, b, K.blk + b * kStride);
-#else
-          particle_block(K, b, K.blk + b * kStride, true);
-#endif
-        }
-        const bool bad = lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
+        for (std::size_t b = 0; b < K.nb; ++b) advance_block(K, b, K.blk + b * kStride);
+        const bool bad = step_failed(K);
         const bool mv = list_outdated(K);
         if (bad || mv || t + 1 == todo) {
 #pragma omp master
@@ -935,12 +945,7 @@ void contact_forces(const Model& model, State& s) {
   {
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-#pragma omp for schedule(static)
-    for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
-    if (any_block(K, kSlotBreaks)) {
-#pragma omp single
-      record_cracks(model, s, K);
-    }
+    contact_pass(model, s, K);
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, false);
   }
