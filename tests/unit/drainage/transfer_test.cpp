@@ -1,12 +1,16 @@
 // Phase transfer between meshes and the fluid forces of a drainage state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "../../support/random_packing.hpp"
 #include "drilos/base/error.hpp"
+#include "drilos/base/random.hpp"
 #include "drilos/core/drainage.hpp"
 
 using namespace drilos::core;
@@ -29,6 +33,16 @@ Drained drained_to(double pc_max) {
   for (const double pc : s.pc_steps)
     if (pc <= pc_max) invade(d.net, d.state, pc, s);
   return d;
+}
+// The packing with every particle moved by up to `fraction` of its radius (within the box)
+std::vector<Vec3> jittered(double fraction, std::uint64_t seed) {
+  const auto& pk = packing();
+  drilos::Rng rng(seed);
+  auto moved = pk.position;
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      moved[i][a] = std::clamp(moved[i][a] + fraction * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[a], pk.box_hi[a]);
+  return moved;
 }
 }  // namespace
 
@@ -53,11 +67,7 @@ TEST(PhaseTransfer, SmallParticleMotionKeepsTheSaturationAndTheReservoirs) {
   const DrainageSettings s;
   const auto& pk = packing();
   // Move every particle by up to 2 % of its radius
-  drilos::Rng rng(4);
-  auto moved = pk.position;
-  for (std::size_t i = 0; i < moved.size(); ++i)
-    for (int a = 0; a < 3; ++a)
-      moved[i][a] = std::clamp(moved[i][a] + 0.02 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[a], pk.box_hi[a]);
+  const auto moved = jittered(0.02, 4);
   const auto net2 = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi);
   const auto st = transfer_state(d.net, d.state, net2, s);
   EXPECT_NEAR(saturation(net2, st, s), saturation(d.net, d.state, s), 0.03);
@@ -88,11 +98,7 @@ TEST(PhaseTransfer, ForcesOnlyRebuildGivesTheFullRebuildsPhasesAndForcesButCanno
   const auto d = drained_to(1500.0);
   const DrainageSettings s;
   const auto& pk = packing();
-  drilos::Rng rng(5);
-  auto moved = pk.position;
-  for (std::size_t i = 0; i < moved.size(); ++i)
-    for (int a = 0; a < 3; ++a)
-      moved[i][a] = std::clamp(moved[i][a] + 0.05 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[a], pk.box_hi[a]);
+  const auto moved = jittered(0.05, 5);
   PoreNetworkSettings forces_only;
   forces_only.compute_throat_radii = false;
   const auto full = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi);
