@@ -106,7 +106,6 @@ Vec3 network_top(const std::vector<Vec3>& pos, const std::vector<double>& rad, c
   return top;
 }
 
-// Pore network of the current positions.
 // Pore network of the current positions; `forces_only`: without the throat radii (a rebuild
 // for the fluid forces during an equilibration, which invade() refuses).
 PoreNetwork build_network(const std::vector<Vec3>& pos, const std::vector<double>& rad, const Vec3& lo,
