@@ -8,7 +8,7 @@ function(drilos_add_executable)
 endfunction()
 
 drilos_add_executable(NAME drilos-pack SOURCES pack_main.cpp LIBS drilos::core)
-drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::core)
+drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::core drilos::calib)
 # Experiment processing and calibration (calib/)
 drilos_add_executable(NAME drilos-experiment SOURCES experiment_main.cpp LIBS drilos::calib)
 drilos_add_executable(NAME drilos-calibrate SOURCES calibrate_main.cpp LIBS drilos::calib)
@@ -18,6 +18,7 @@ drilos_add_executable(NAME drilos-train SOURCES train_main.cpp LIBS drilos::ml)
 find_package(Threads REQUIRED)
 add_library(drilos_pipeline STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/range_finding.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stages.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp)
 add_library(drilos::pipeline ALIAS drilos_pipeline)

@@ -12,6 +12,8 @@
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/toml_config.hpp"
+#include "drilos/base/atomic_file.hpp"
+#include "drilos/calib/two_segment.hpp"
 #include "drilos/core/drainage_run.hpp"
 #include "drilos/core/packing_input.hpp"
 #include "drilos/base/main.hpp"
@@ -43,7 +45,7 @@ int run(int argc, char** argv) {
   std::optional<double> young, bond, coat_young, coat_bond, gamma, pc_first, pc_last, pc_step,
       tolerance, max_force_ratio, fluid_update;
   std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
-  std::optional<std::string> air_face, water_face, bridge_law, frames;
+  std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain;
   bool rigid = false, resume = false, no_bridges = false, no_retri = false, no_perm = false,
        no_tort = false, no_section = false, quiet = false;
   app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
@@ -60,8 +62,11 @@ int run(int argc, char** argv) {
   app.add_option("--pc-last", pc_last, "last capillary pressure [Pa] (10000)");
   app.add_option("--pc-step", pc_step, "capillary pressure step [Pa] (50)");
   app.add_option("--pc-list", pc_list, "explicit capillary pressures [Pa], comma-separated, increasing");
-  app.add_option("--air-face", air_face, "air reservoir face: xmin..zmax (zmax)");
-  app.add_option("--water-face", water_face, "water reservoir face: xmin..zmax (zmin)");
+  app.add_option("--air-faces,--air-face", air_face,
+                 "air reservoir faces, comma-separated: xmin,xmax,ymin,ymax,zmin,zmax (zmax)");
+  app.add_option("--water-faces,--water-face", water_face, "water reservoir faces, comma-separated (zmin)");
+  app.add_option("--lateral", lateral, "side boundaries: fixed (rigid walls) or membrane (unconfined) (fixed)");
+  app.add_option("--strain", strain, "strain observable: surface (whole top face) or laser (surface)");
   app.add_option("--tolerance", tolerance, "unbalanced-force ratio of equilibrium (0.01)");
   app.add_option("--max-steps", max_steps, "DEM step cap per pressure step (100000)");
   app.add_option("--min-steps", min_steps, "DEM steps always taken per pressure step (0)");
@@ -122,8 +127,18 @@ int run(int argc, char** argv) {
       fail("command line", "--pc-last", std::to_string(last), "≥ --pc-first = " + std::to_string(first));
     s.drainage.pc_steps = DrainageSettings::default_pc_steps(first, last, step);
   }
-  if (air_face) s.drainage.air_face = face_from_name(*air_face, "--air-face");
-  if (water_face) s.drainage.water_face = face_from_name(*water_face, "--water-face");
+  if (air_face) s.drainage.air_faces = face_mask_from_names(*air_face, "--air-faces");
+  if (water_face) s.drainage.water_faces = face_mask_from_names(*water_face, "--water-faces");
+  if (lateral) {
+    if (*lateral == "fixed") s.lateral = LateralBoundary::kFixed;
+    else if (*lateral == "membrane") s.lateral = LateralBoundary::kMembrane;
+    else fail("command line", "--lateral", "'" + *lateral + "'", "fixed or membrane");
+  }
+  if (strain) {
+    if (*strain == "surface") s.strain = StrainObservable::kSurface;
+    else if (*strain == "laser") s.strain = StrainObservable::kLaser;
+    else fail("command line", "--strain", "'" + *strain + "'", "surface or laser");
+  }
   if (tolerance) s.equilibrium_tolerance = *tolerance;
   if (max_force_ratio) s.equilibrium_max_force_ratio = *max_force_ratio;
   if (fluid_update) s.fluid_update_displacement = *fluid_update;
@@ -168,11 +183,38 @@ int run(int argc, char** argv) {
   o.packing_source = packing_path;
   o.packing_hash = file_hash(packing_path);
   o.quiet = quiet;
+  // The fit of an earlier run in this folder is no longer valid once this one starts
+  if (!out_dir.empty()) std::filesystem::remove(std::filesystem::path(out_dir) / "macro.toml");
   const RunResult r = run_drainage(packing, s, o);
   if (!quiet && !r.steps.empty()) {
     const StepRecord& last = r.steps.back();
     std::fprintf(stderr, "done: %zu steps, final Sw %.4f, strain %.4e -> %s/run.h5, %s/curve.csv\n",
                  r.steps.size(), last.saturation, last.strain, out_dir.c_str(), out_dir.c_str());
+  }
+  // Macro parameters of the finished curve (seed §2.6): the two-segment fit, also in macro.toml
+  if (r.completed && r.steps.size() >= 6) {
+    std::vector<double> pc, strain;
+    for (const StepRecord& st : r.steps) {
+      pc.push_back(st.pc);
+      strain.push_back(st.strain);
+    }
+    drilos::calib::TwoSegmentSettings fs;
+    fs.min_points_per_segment = 3;
+    fs.source = out_dir + "/curve.csv";
+    const auto fit = drilos::calib::fit_two_segment(pc, strain, fs);
+    std::int64_t cracks = 0;
+    for (auto n : r.steps.back().cracks_cum) cracks += n;
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "# two-segment fit of curve.csv (strain = a pc below x_star, b pc + c above)\n"
+                  "a = %.6g        # [1/Pa]\nb = %.6g        # [1/Pa]\nc = %.6g        # [-]\n"
+                  "x_star = %.6g   # [Pa]\nr2 = %.6g\nfinal_saturation = %.6g\ncracks = %lld\n",
+                  fit.a, fit.b, fit.c, fit.x_star, fit.r2, r.steps.back().saturation,
+                  static_cast<long long>(cracks));
+    if (!out_dir.empty()) drilos::write_text_atomic(std::filesystem::path(out_dir) / "macro.toml", text);
+    if (!quiet)
+      std::fprintf(stderr, "fit: a %.4g 1/Pa, b %.4g 1/Pa, c %.4g, x* %.4g Pa (R² %.4f); cracks %lld\n", fit.a,
+                   fit.b, fit.c, fit.x_star, fit.r2, static_cast<long long>(cracks));
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 // and the two-segment fit are calib's, the simulation is core's; this file moves data
 // between them and files.
 #include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/range_finding.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -108,6 +109,7 @@ Preset load_preset(const std::string& name_or_path) {
   p.packing.preset = name_or_path;
   core::read_simulation_settings(doc, p.simulation);
   p.sweep = read_sweep_settings(doc.table("sweep"));
+  p.range_finding = read_range_finding_settings(doc.table("sweep").sub("range_finding"));
   p.train = read_train_settings(doc.table("train"));
   p.calibrate = read_calibrate_settings(doc.table("calibrate"));
   p.pipeline = read_pipeline_settings(doc.table("pipeline"));
@@ -410,9 +412,9 @@ ResimulationOutcome read_resimulation(const std::filesystem::path& path) {
 // ---------------------------------------------------------------------------------------
 
 void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& log) {
-  static const std::vector<std::string> kStages = {"pack", "sweep", "train", "calibrate", "resimulate", "report"};
+  static const std::vector<std::string> kStages = {"pack", "ranges", "sweep", "train", "calibrate", "resimulate", "report"};
   if (!o.only.empty() && std::find(kStages.begin(), kStages.end(), o.only) == kStages.end())
-    fail("command line", "--only", "'" + o.only + "'", "pack, sweep, train, calibrate, resimulate or report");
+    fail("command line", "--only", "'" + o.only + "'", "pack, ranges, sweep, train, calibrate, resimulate or report");
   const auto& dir = o.out_dir;
   std::filesystem::create_directories(dir);
   std::ostringstream timings;
@@ -467,6 +469,20 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
     sw.material = st.material;
     if (o.jobs >= 0) sw.jobs = o.jobs;
     const auto sweep_file = sdir / "sweep" / "sweep.h5";
+    // ranges: probe the corners and centre of the ranges and widen them towards the targets
+    if (preset.range_finding.enabled) {
+      const auto rdir = sdir / "ranges";
+      if (wanted("ranges", rdir / "ranges.toml")) {
+        need(st.packing, "ranges");
+        timed(st.name + " ranges", [&] {
+          const auto packing = core::load_packing(st.packing);
+          const auto emp = load_empirical(preset.pipeline, st.treatment);
+          find_ranges(packing, sim, sw, preset.range_finding, emp, rdir, core::file_hash(st.packing), log);
+        });
+      } else skipped(st.name + " ranges");
+      need(rdir / "ranges.toml", "sweep");
+      (st.material == core::kCoating ? sw.coating : sw.matrix) = read_found_ranges(rdir / "ranges.toml");
+    }
     // sweep
     if (wanted("sweep", sweep_file)) {
       need(st.packing, "sweep");

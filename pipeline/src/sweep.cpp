@@ -341,6 +341,13 @@ SimulationRecord run_one(const core::Packing& packing, const core::SimulationSet
 // The sweep
 // ---------------------------------------------------------------------------------------
 
+void write_run_record(const std::filesystem::path& path, const SimulationRecord& r, const std::string& identity) {
+  write_run_file(path, r, identity);
+}
+SimulationRecord read_run_record(const std::filesystem::path& path, const std::string& identity) {
+  return read_run_file(path, identity);
+}
+
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash) {
   // Everything that changes a run's result, and nothing that does not (jobs)

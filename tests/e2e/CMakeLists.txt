@@ -19,7 +19,7 @@ set_tests_properties(simulate.error_empty_packing PROPERTIES
 add_test(NAME simulate.error_no_reservoir_face
   COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --air-face top --out '${SIM_OUT}/bad3'; echo rc=$?")
 set_tests_properties(simulate.error_no_reservoir_face PROPERTIES
-  PASS_REGULAR_EXPRESSION "error: --air-face: found 'top'.*rc=1")
+  PASS_REGULAR_EXPRESSION "error: --air-faces?: found 'top'.*rc=1")
 add_test(NAME simulate.error_unknown_key
   COMMAND sh -c "$<TARGET_FILE:drilos-simulate> '${SIM_DATA}/fcc_small.txt' --rigid --config '${SIM_DATA}/typo.toml' --out '${SIM_OUT}/bad4'; echo rc=$?")
 set_tests_properties(simulate.error_unknown_key PROPERTIES

@@ -144,6 +144,16 @@ std::vector<double> convert<std::vector<double>>(const ConfigTable& t, const std
   return out;
 }
 
+template <>
+std::vector<std::string> convert<std::vector<std::string>>(const ConfigTable& t, const std::string& key,
+                                                            const toml::node& n) {
+  const auto* arr = n.as_array();
+  if (!arr) t.fail(key, type_name(n), "an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : *arr) out.push_back(convert<std::string>(t, key, e));
+  return out;
+}
+
 }  // namespace
 
 template <class T>
@@ -174,5 +184,8 @@ template int64_t ConfigTable::require<int64_t>(const std::string&) const;
 template bool ConfigTable::require<bool>(const std::string&) const;
 template std::string ConfigTable::require<std::string>(const std::string&) const;
 template std::vector<double> ConfigTable::require<std::vector<double>>(const std::string&) const;
+template std::vector<std::string> ConfigTable::get<std::vector<std::string>>(
+    const std::string&, const std::vector<std::string>&) const;
+template std::vector<std::string> ConfigTable::require<std::vector<std::string>>(const std::string&) const;
 
 }  // namespace drilos

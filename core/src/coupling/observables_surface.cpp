@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -13,6 +14,117 @@ namespace drilos::core {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
+}
+
+// ---------------------------------------------------------------------------------------
+// Whole-surface grid
+// ---------------------------------------------------------------------------------------
+void surface_grid(std::span<const Vec3> position, std::span<const double> radius,
+                  std::span<const std::uint8_t> mask, const Vec3& box_lo, const Vec3& box_hi,
+                  const SurfaceGridSettings& s, SurfaceGrid& grid) {
+  require(position.size() == radius.size() && (mask.empty() || mask.size() == radius.size()),
+          "surface_grid: found " + std::to_string(position.size()) + " positions, " +
+              std::to_string(radius.size()) + " radii and a mask of " + std::to_string(mask.size()) +
+              ", expected equal sizes (or an empty mask)");
+  require(s.n >= 1, "surface_grid: n = " + std::to_string(s.n) + ", expected >= 1");
+  require(s.fraction > 0.0 && s.fraction <= 1.0,
+          "surface_grid: fraction = " + std::to_string(s.fraction) + ", expected in (0, 1]");
+  const int n = s.n;
+  // Grid cells over the central fraction of the face
+  std::array<double, 2> lo{}, step{};
+  for (int a = 0; a < 2; ++a) {
+    const double width = box_hi[a] - box_lo[a];
+    require(width > 0.0, "surface_grid: an empty box, expected box_hi > box_lo");
+    lo[static_cast<std::size_t>(a)] = box_lo[a] + 0.5 * (1.0 - s.fraction) * width;
+    step[static_cast<std::size_t>(a)] = s.fraction * width / n;
+  }
+  const double floor = box_lo.z();
+  grid.height.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n),
+                     -std::numeric_limits<double>::infinity());
+  // Each grain raises the rays under its disc
+  for (std::size_t k = 0; k < radius.size(); ++k) {
+    if (!mask.empty() && !mask[k]) continue;
+    const Vec3& c = position[k];
+    const double r = radius[k];
+    std::array<int, 2> i0{}, i1{};
+    for (int a = 0; a < 2; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      i0[ua] = std::max(0, static_cast<int>(std::ceil((c[a] - r - lo[ua]) / step[ua] - 0.5)));
+      i1[ua] = std::min(n - 1, static_cast<int>(std::floor((c[a] + r - lo[ua]) / step[ua] - 0.5)));
+    }
+    for (int iy = i0[1]; iy <= i1[1]; ++iy) {
+      const double dy = lo[1] + (iy + 0.5) * step[1] - c.y();
+      for (int ix = i0[0]; ix <= i1[0]; ++ix) {
+        const double dx = lo[0] + (ix + 0.5) * step[0] - c.x();
+        const double q = r * r - dx * dx - dy * dy;
+        if (q < 0.0) continue;
+        double& h = grid.height[static_cast<std::size_t>(iy) * static_cast<std::size_t>(n) +
+                                static_cast<std::size_t>(ix)];
+        h = std::max(h, c.z() + std::sqrt(q));
+      }
+    }
+  }
+  // Mean over every ray; a ray through a hole reads the floor
+  double sum = 0.0;
+  grid.n_hits = 0;
+  for (double& h : grid.height) {
+    if (std::isfinite(h)) ++grid.n_hits;
+    else h = floor;
+    sum += h;
+  }
+  grid.mean_height = sum / static_cast<double>(grid.height.size());
+}
+
+// ---------------------------------------------------------------------------------------
+// Layers of a coated sample
+// ---------------------------------------------------------------------------------------
+namespace {
+// Mean centre height of the grains with material `m` (and, if given, mask 1) [m]; NaN if none.
+double mean_centre_height(std::span<const Vec3> position, std::span<const std::int32_t> material,
+                          std::int32_t m, std::span<const std::uint8_t> mask) {
+  double sum = 0.0;
+  std::int64_t n = 0;
+  for (std::size_t k = 0; k < position.size(); ++k) {
+    if (material[k] != m || (!mask.empty() && !mask[k])) continue;
+    sum += position[k].z();
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+}
+constexpr std::int32_t kMatrixId = 0, kCoatingId = 1;
+}  // namespace
+
+LayerHeights layer_heights(std::span<const Vec3> position, std::span<const std::int32_t> material,
+                           std::span<const std::uint8_t> interface, double floor_z, double top) {
+  require(material.size() == position.size() && interface.size() == position.size(),
+          "layer_heights: found " + std::to_string(position.size()) + " positions, " +
+              std::to_string(material.size()) + " materials and " + std::to_string(interface.size()) +
+              " interface flags, expected equal sizes");
+  LayerHeights h;
+  const double slab_top = floor_z + 2.0 * (mean_centre_height(position, material, kCoatingId, {}) - floor_z);
+  const double z_interface = mean_centre_height(position, material, kMatrixId, interface);
+  h.slab = slab_top - floor_z;
+  h.interface = z_interface - slab_top;
+  h.matrix = top - z_interface;
+  return h;
+}
+
+std::vector<std::uint8_t> interface_layer(std::span<const Vec3> position, std::span<const double> radius,
+                                          std::span<const std::int32_t> material, double floor_z) {
+  require(material.size() == position.size() && radius.size() == position.size(),
+          "interface_layer: found " + std::to_string(position.size()) + " positions, " +
+              std::to_string(radius.size()) + " radii and " + std::to_string(material.size()) +
+              " materials, expected equal sizes");
+  const double zc = mean_centre_height(position, material, kCoatingId, {});
+  if (!std::isfinite(zc)) return {};
+  const double slab_top = floor_z + 2.0 * (zc - floor_z);
+  double d_max = 0.0;
+  for (std::size_t k = 0; k < radius.size(); ++k)
+    if (material[k] == kMatrixId) d_max = std::max(d_max, 2.0 * radius[k]);
+  std::vector<std::uint8_t> out(position.size(), 0);
+  for (std::size_t k = 0; k < position.size(); ++k)
+    out[k] = material[k] == kMatrixId && position[k].z() - radius[k] < slab_top + d_max ? 1 : 0;
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -79,10 +79,9 @@ FlowGraph graph_view(const Pores& pores) {
 Result Observer::observe(const Particles& p, const Pores& pores, const Vec3& lo, const Vec3& hi,
                          const Settings& s) {
   Result r;
-  // Laser line, then porosity of the box below the surface (spheres clipped at its faces)
-  r.height = height(p, lo, hi, s.laser_points, s.laser_lines);
+  // Porosity of the box below the surface (spheres clipped at its faces)
   Vec3 top = hi;
-  top.z() = r.height;
+  top.z() = s.top_height;
   r.porosity = porosity_in_box(p.position, p.radius, lo, top, s.particle_density).porosity;
   const FlowGraph g = graph_view(pores);
   // Vertical permeability of the water-filled network (Poiseuille throats)
@@ -118,7 +117,17 @@ std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius
   return c;
 }
 
-bool have_observables() { return true; }
+Pores pores_of(const PoreNetwork& net, const std::vector<std::uint8_t>& phase) {
+  Pores p;
+  p.centre = net.pore_centre;
+  p.volume = net.pore_volume;
+  p.faces = net.pore_faces;
+  p.throat_pores = net.throat_pores;
+  p.throat_radius = net.throat_radius;
+  p.throat_area = net.throat_area;
+  p.water = phase;  // kWater = 1, kAir = 0
+  return p;
+}
 
 void write_frames(const std::string& particles_path, const std::string& pores_path,
                   const Particles& p, std::span<const Vec3> displacement,

@@ -1,7 +1,7 @@
 #pragma once
-// The coupling's one door to the observables module (core/include/drilos/core/observables.hpp):
-// plain arrays in, numbers out. observe.cpp is the only file that includes observables.hpp,
-// so its types never meet those of dem.hpp / drainage.hpp in one translation unit.
+// The coupling's door to the flow and laser observables of core/include/drilos/core/
+// observables.hpp: plain arrays in, numbers out, with the observables' workspaces kept
+// across pressure steps (Observer).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -9,6 +9,8 @@
 #include <string>
 
 #include <Eigen/Core>
+
+#include "drilos/core/pore_network.hpp"
 
 namespace drilos::core::observe {
 
@@ -37,16 +39,14 @@ struct Pores {
 };
 
 struct Settings {
-  int laser_points = 640;
-  int laser_lines = 1;  // parallel lines, evenly spaced across y (1: the centre line)
   bool permeability = true, tortuosity = true, section = true;
   double section_pixel = 3e-6;  // [m]
   double section_z = 0.0;       // [m] fixed section height
   double particle_density = 2640.0;  // [kg m⁻³]
+  double top_height = 0.0;  // [m] the sample's top surface (porosity below it)
 };
 
 struct Result {
-  double height = 0.0;        // [m] laser-line mean height
   double porosity = 0.0;      // [-] below the current height
   double permeability = 0.0;  // [m²] vertical, water-filled network (NaN if off)
   double tortuosity = 0.0;    // [-] (NaN if off or no path)
@@ -74,8 +74,8 @@ class Observer {
 // Throat classes P1..P4 (counts) of the seed paper's Fig. 6.
 std::array<std::int64_t, 4> throat_classes(std::span<const double> throat_radius);
 
-// True when the observables module is compiled in.
-bool have_observables();
+// View of a pore network with its phases (kWater = 1 water-filled).
+Pores pores_of(const PoreNetwork& net, const std::vector<std::uint8_t>& phase);
 
 // ParaView frame of particles and pores (.vtp); throws when the observables module is absent.
 void write_frames(const std::string& particles_path, const std::string& pores_path,

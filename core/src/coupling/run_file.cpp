@@ -44,6 +44,13 @@ const std::vector<RealColumn>& real_columns() {
       {"tortuosity", "1", [](StepRecord& r) -> double& { return r.tortuosity; }, true},
       {"section_inter_area", "m2", [](StepRecord& r) -> double& { return r.section_inter_area; }, true},
       {"time", "s", [](StepRecord& r) -> double& { return r.time_s; }, true},
+      {"strain_surface", "1", [](StepRecord& r) -> double& { return r.strain_surface; }, true},
+      {"strain_laser", "1", [](StepRecord& r) -> double& { return r.strain_laser; }, true},
+      {"strain_slab", "1", [](StepRecord& r) -> double& { return r.strain_slab; }, true},
+      {"strain_interface", "1", [](StepRecord& r) -> double& { return r.strain_interface; }, true},
+      {"strain_matrix", "1", [](StepRecord& r) -> double& { return r.strain_matrix; }, true},
+      {"saturation_slab", "1", [](StepRecord& r) -> double& { return r.saturation_slab; }, true},
+      {"interface_stress", "Pa", [](StepRecord& r) -> double& { return r.interface_stress; }, true},
       {"fluid_force_x", "N", [](StepRecord& r) -> double& { return r.fluid_force.x(); }, false},
       {"fluid_force_y", "N", [](StepRecord& r) -> double& { return r.fluid_force.y(); }, false},
       {"fluid_force_z", "N", [](StepRecord& r) -> double& { return r.fluid_force.z(); }, false},
@@ -162,6 +169,13 @@ void write_run_h5(const std::filesystem::path& path, const std::vector<StepRecor
     f.set_attr("/", "n_pc_steps", meta.n_pc_steps);
     f.set_attr("/", "settle_steps", meta.settle_steps);
     f.set_attr("/", "settle_converged", static_cast<std::int64_t>(meta.settle_converged ? 1 : 0));
+    f.write<std::int64_t>("run/settle_cracks",
+                          std::vector<std::int64_t>(meta.settle_cracks.begin(), meta.settle_cracks.end()), "1");
+    f.set_attr("run/settle_cracks", "description",
+               "bonds broken while the sample settled under gravity before the first pressure step "
+               "(tensile matrix, tensile coating, shear matrix, shear coating); included in every "
+               "step's cracks_cum");
+    f.write<double>("run/settle_crack_area", std::vector<double>{meta.settle_crack_area}, "m2");
     f.set_attr("/", "mode", meta.rigid ? "rigid" : "coupled");
     f.set_attr("/", "completed", static_cast<std::int64_t>(meta.completed ? 1 : 0));
     f.set_attr("/", "observables_module", static_cast<std::int64_t>(meta.observables ? 1 : 0));

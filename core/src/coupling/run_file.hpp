@@ -22,6 +22,8 @@ struct RunMeta {
   std::int64_t n_pc_steps = 0;
   std::int64_t settle_steps = 0;               // DEM steps of the initial settling
   bool settle_converged = true;
+  std::array<std::int64_t, 4> settle_cracks{};  // broken while settling (cracks_cum order)
+  double settle_crack_area = 0.0;               // [m²]
 };
 
 // Per-step columns under `group` (one dataset per quantity, unit attribute each).

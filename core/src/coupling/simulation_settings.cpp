@@ -1,6 +1,7 @@
 // SimulationSettings from TOML ([drainage], [dem], [materials.*]), validation, and back to
 // TOML text for provenance.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -47,6 +48,26 @@ std::int32_t read_face(const ConfigTable& t, const std::string& key, std::int32_
   t.fail(key, "'" + name + "'", "one of xmin, xmax, ymin, ymax, zmin, zmax");
 }
 
+// A list of face names (or one name, the older single-face keys) as a face_bit() mask.
+std::uint8_t read_faces(const ConfigTable& t, const std::string& list_key, const std::string& one_key,
+                        std::uint8_t fallback) {
+  if (t.has(list_key) && t.has(one_key))
+    t.fail(one_key, "both " + one_key + " and " + list_key, "one of them (" + list_key + " = [\"…\"])");
+  if (t.has(one_key)) return face_bit(read_face(t, one_key, -1));
+  if (!t.has(list_key)) return fallback;
+  std::uint8_t mask = 0;
+  for (const std::string& name : t.require<std::vector<std::string>>(list_key)) {
+    std::int32_t f = -1;
+    for (std::int32_t k = 0; k < 6; ++k)
+      if (name == kFaceNames[k]) f = k;
+    if (f < 0) t.fail(list_key, "'" + name + "'", "face names among xmin, xmax, ymin, ymax, zmin, zmax");
+    if (mask & face_bit(f)) t.fail(list_key, "'" + name + "' twice", "each face once");
+    mask = static_cast<std::uint8_t>(mask | face_bit(f));
+  }
+  if (mask == 0) t.fail(list_key, "an empty list", "at least one face");
+  return mask;
+}
+
 std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -67,6 +88,28 @@ std::string face_name(std::int32_t face) {
   return face >= 0 && face < 6 ? kFaceNames[face] : "none";
 }
 
+std::string lateral_name(LateralBoundary b) { return b == LateralBoundary::kMembrane ? "membrane" : "fixed"; }
+std::string strain_name(StrainObservable o) { return o == StrainObservable::kLaser ? "laser" : "surface"; }
+
+std::uint8_t face_mask_from_names(const std::string& names, const std::string& where) {
+  std::uint8_t mask = 0;
+  std::size_t start = 0;
+  while (start <= names.size()) {
+    const std::size_t end = std::min(names.find(',', start), names.size());
+    const std::string name = names.substr(start, end - start);
+    mask = static_cast<std::uint8_t>(mask | face_bit(face_from_name(name, where)));
+    start = end + 1;
+  }
+  return mask;
+}
+
+std::string face_mask_names(std::uint8_t mask) {
+  std::string out;
+  for (std::int32_t f = 0; f < 6; ++f)
+    if (mask & face_bit(f)) out += (out.empty() ? "" : ",") + std::string(kFaceNames[f]);
+  return out;
+}
+
 void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   // [drainage]: invasion, equilibrium, bridges, observables, frames
   const ConfigTable d = doc.table("drainage");
@@ -83,8 +126,19 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
     if (last < first) d.fail("pc_last", fmt(last), "pc_last ≥ pc_first = " + fmt(first));
     s.drainage.pc_steps = DrainageSettings::default_pc_steps(first, last, step);
   }
-  s.drainage.air_face = read_face(d, "air_face", s.drainage.air_face);
-  s.drainage.water_face = read_face(d, "water_face", s.drainage.water_face);
+  s.drainage.air_faces = read_faces(d, "air_faces", "air_face", s.drainage.air_faces);
+  s.drainage.water_faces = read_faces(d, "water_faces", "water_face", s.drainage.water_faces);
+  const std::string lateral = d.get<std::string>("lateral", lateral_name(s.lateral));
+  if (lateral == "fixed") s.lateral = LateralBoundary::kFixed;
+  else if (lateral == "membrane") s.lateral = LateralBoundary::kMembrane;
+  else d.fail("lateral", "'" + lateral + "'", "'fixed' (rigid side walls) or 'membrane' (unconfined sides)");
+  const std::string strain = d.get<std::string>("strain", strain_name(s.strain));
+  if (strain == "surface") s.strain = StrainObservable::kSurface;
+  else if (strain == "laser") s.strain = StrainObservable::kLaser;
+  else d.fail("strain", "'" + strain + "'", "'surface' (whole top face) or 'laser' (laser lines)");
+  s.surface_grid = static_cast<int>(get_int(d, "surface_grid", s.surface_grid, 1));
+  s.surface_fraction = get_positive(d, "surface_fraction", s.surface_fraction);
+  if (s.surface_fraction > 1.0) d.fail("surface_fraction", fmt(s.surface_fraction), "a fraction in (0, 1]");
   s.drainage.boundary_pores_in_saturation =
       d.get<bool>("boundary_pores_in_saturation", s.drainage.boundary_pores_in_saturation);
   s.equilibrium_tolerance = d.get("equilibrium_tolerance", s.equilibrium_tolerance);
@@ -181,6 +235,9 @@ void validate(const SimulationSettings& s) {
   }
   if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
   if (s.laser_lines < 1) bad("laser_lines", std::to_string(s.laser_lines), "≥ 1");
+  if (s.surface_grid < 1) bad("surface_grid", std::to_string(s.surface_grid), "≥ 1");
+  if (!(s.surface_fraction > 0.0 && s.surface_fraction <= 1.0))
+    bad("surface_fraction", fmt(s.surface_fraction), "a fraction in (0, 1]");
   if (!(s.section_pixel_m > 0.0)) bad("section_pixel", fmt(s.section_pixel_m), "> 0 m");
   for (const auto f : s.frames)
     if (f < 0) bad("frames", std::to_string(f), "pressure-step indices ≥ 0");
@@ -194,8 +251,21 @@ std::string settings_toml(const SimulationSettings& s) {
   for (std::size_t k = 0; k < s.drainage.pc_steps.size(); ++k)
     o << (k ? ", " : "") << fmt(s.drainage.pc_steps[k]);
   o << "]\n";
-  o << "air_face = \"" << face_name(s.drainage.air_face) << "\"\n";
-  o << "water_face = \"" << face_name(s.drainage.water_face) << "\"\n";
+  const auto face_list = [](std::uint8_t mask) {
+    std::string names = face_mask_names(mask), out = "[";
+    for (std::size_t a = 0, k = 0; a <= names.size(); ++k) {
+      const std::size_t b = std::min(names.find(',', a), names.size());
+      out += (k ? ", \"" : "\"") + names.substr(a, b - a) + "\"";
+      a = b + 1;
+    }
+    return out + "]";
+  };
+  o << "air_faces = " << face_list(s.drainage.air_faces) << "\n";
+  o << "water_faces = " << face_list(s.drainage.water_faces) << "\n";
+  o << "lateral = \"" << lateral_name(s.lateral) << "\"\n";
+  o << "strain = \"" << strain_name(s.strain) << "\"\n";
+  o << "surface_grid = " << s.surface_grid << "\n";
+  o << "surface_fraction = " << fmt(s.surface_fraction) << "\n";
   o << "boundary_pores_in_saturation = " << (s.drainage.boundary_pores_in_saturation ? "true" : "false") << "\n";
   o << "equilibrium_tolerance = " << fmt(s.equilibrium_tolerance) << "\n";
   o << "equilibrium_check_interval = " << s.equilibrium_check_interval << "\n";

@@ -3,6 +3,13 @@ list(APPEND DRILOS_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/bridge.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bridge_forces.cpp
   ${CMAKE_CURRENT_LIST_DIR}/drainage_run.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/run_open.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_invade.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_forces.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_equilibrate.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_retriangulate.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_observe.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_checkpoint.cpp
   ${CMAKE_CURRENT_LIST_DIR}/observe.cpp
   ${CMAKE_CURRENT_LIST_DIR}/packing_input.cpp
   ${CMAKE_CURRENT_LIST_DIR}/run_file.cpp

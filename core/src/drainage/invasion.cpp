@@ -16,16 +16,17 @@ constexpr std::uint8_t kYes = 1, kNo = 0;
 void validate_faces_and_gamma(const DrainageSettings& s) {
   if (!(s.surface_tension > 0.0) || !std::isfinite(s.surface_tension))
     fail("", "drainage settings: surface_tension", std::to_string(s.surface_tension), "finite γ > 0 [N/m]");
-  auto check_face = [](std::int32_t f, const char* name) {
-    if (f < 0 || f > 5)
-      fail("", std::string("drainage settings: ") + name, std::to_string(f),
-           "a box face 0..5 (xmin, xmax, ymin, ymax, zmin, zmax)");
+  auto check_faces = [](std::uint8_t mask, const char* name) {
+    if (mask == 0 || mask > 0x3F)
+      fail("", std::string("drainage settings: ") + name, "face mask " + std::to_string(mask),
+           "a non-empty set of box faces (xmin, xmax, ymin, ymax, zmin, zmax)");
   };
-  check_face(s.air_face, "air_face");
-  check_face(s.water_face, "water_face");
-  if (s.air_face == s.water_face)
-    fail("", "drainage settings: air_face, water_face", "the same face " + std::to_string(s.air_face),
-         "two different reservoir faces");
+  check_faces(s.air_faces, "air_faces");
+  check_faces(s.water_faces, "water_faces");
+  if (s.air_faces & s.water_faces)
+    fail("", "drainage settings: air_faces, water_faces",
+         "face mask " + std::to_string(s.air_faces & s.water_faces) + " in both",
+         "disjoint air and water reservoir faces");
 }
 
 void check_sizes(const PoreGraph& g, const DrainageState& st, const char* where) {
@@ -39,10 +40,10 @@ void check_sizes(const PoreGraph& g, const DrainageState& st, const char* where)
 }
 
 bool is_air_reservoir(const PoreGraph& g, std::int32_t p, const DrainageSettings& s) {
-  return (g.pore_faces[p] & face_bit(s.air_face)) != 0;
+  return (g.pore_faces[p] & s.air_faces) != 0;
 }
 bool is_water_reservoir(const PoreGraph& g, std::int32_t p, const DrainageSettings& s) {
-  return (g.pore_faces[p] & face_bit(s.water_face)) != 0 && !is_air_reservoir(g, p, s);
+  return (g.pore_faces[p] & s.water_faces) != 0 && !is_air_reservoir(g, p, s);
 }
 
 template <class Visit>
@@ -137,10 +138,10 @@ DrainageState saturated_state(const PoreGraph& g, const DrainageSettings& s) {
     if (is_water_reservoir(g, static_cast<std::int32_t>(p), s)) has_water = true;
   }
   if (!has_air)
-    fail("", "saturated_state", "no pore touching the air reservoir face " + std::to_string(s.air_face),
+    fail("", "saturated_state", "no pore touching the air reservoir faces (mask " + std::to_string(s.air_faces) + ")",
          "pores on the air face (a packing that spans the box)");
   if (!has_water)
-    fail("", "saturated_state", "no pore touching the water reservoir face " + std::to_string(s.water_face),
+    fail("", "saturated_state", "no pore touching the water reservoir faces (mask " + std::to_string(s.water_faces) + ")",
          "pores on the water face (a packing that spans the box)");
   check_sizes(g, st, "saturated_state");
   flood_reservoirs(g, st, s);

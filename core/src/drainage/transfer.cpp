@@ -60,10 +60,10 @@ DrainageState transfer_state(const PoreNetwork& old_net, const DrainageState& ol
   }
   // Reservoir pores keep their reservoir's phase
   for (std::size_t p = 0; p < n; ++p) {
-    if (new_net.pore_faces[p] & face_bit(settings.air_face)) {
+    if (new_net.pore_faces[p] & settings.air_faces) {
       st.phase[p] = kAir;
       st.trapped[p] = 0;
-    } else if (new_net.pore_faces[p] & face_bit(settings.water_face)) {
+    } else if (new_net.pore_faces[p] & settings.water_faces) {
       st.phase[p] = kWater;
       st.trapped[p] = 0;
       st.trap_pc[p] = 0.0;

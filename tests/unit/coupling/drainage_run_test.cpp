@@ -274,10 +274,19 @@ TEST_F(CoupledDrainage, SaturatedSampleShrinksAsSuctionRises) {
       EXPECT_GT(wet[k].strain, wet[k - 1].strain) << "pc " << wet[k].pc;
     }
   }
-  // Roughly proportional to pc (linear elasticity): strain / pc within a factor 2
-  const double first = wet.front().strain / wet.front().pc, last = wet.back().strain / wet.back().pc;
-  EXPECT_GT(last, 0.5 * first);
-  EXPECT_LT(last, 2.0 * first);
+  // Stiffness of the order of the bonded skeleton's: each saturated increment's modulus
+  // Δpc / Δε between 0.02 E and 2 E (an elastic bonded packing gives M ≈ E / 4; the first
+  // steps also seat the frictional contacts between the 8 aggregates, softer; the response
+  // stiffens as they close, so no proportionality is asserted)
+  const double E = settings_->materials[kMatrix].young_Pa;
+  double pc_prev = 0.0, e_prev = 0.0;
+  for (const auto& r : wet) {
+    const double modulus = (r.pc - pc_prev) / (r.strain - e_prev);
+    EXPECT_GT(modulus, 0.02 * E) << "pc " << r.pc;
+    EXPECT_LT(modulus, 2.0 * E) << "pc " << r.pc;
+    pc_prev = r.pc;
+    e_prev = r.strain;
+  }
   // Air invades once pc passes the entry pressures
   EXPECT_LT(st.back().saturation, 0.6);
 }
@@ -473,7 +482,7 @@ TEST(RunDrainage, NonIncreasingPressuresAreAnError) {
 TEST(RunDrainage, NoReservoirFaceIsAnError) {
   SimulationSettings s;
   s.rigid = true;
-  s.drainage.air_face = -1;
+  s.drainage.air_faces = 0;
   EXPECT_THROW(run_drainage(small_packing(), s), drilos::Error);
 }
 

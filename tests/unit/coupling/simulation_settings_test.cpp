@@ -37,8 +37,10 @@ TEST(SimulationSettings, DefaultsArePapersPressureSteps) {
   EXPECT_DOUBLE_EQ(s.drainage.pc_steps.back(), 10000.0);
   EXPECT_DOUBLE_EQ(s.drainage.surface_tension, 0.0728);
   EXPECT_DOUBLE_EQ(s.equilibrium_tolerance, 0.01);
-  EXPECT_EQ(s.drainage.air_face, drilos::core::kFaceZmax);
-  EXPECT_EQ(s.drainage.water_face, drilos::core::kFaceZmin);
+  EXPECT_EQ(s.drainage.air_faces, drilos::core::face_bit(drilos::core::kFaceZmax));
+  EXPECT_EQ(s.drainage.water_faces, drilos::core::face_bit(drilos::core::kFaceZmin));
+  EXPECT_EQ(s.lateral, drilos::core::LateralBoundary::kFixed);
+  EXPECT_EQ(s.strain, drilos::core::StrainObservable::kSurface);
 }
 
 TEST(SimulationSettings, ReadsSectionsAndMaterials) {
@@ -66,7 +68,7 @@ bond_strength = 5e8
 )");
   EXPECT_EQ(s.drainage.pc_steps.size(), 10u);
   EXPECT_DOUBLE_EQ(s.drainage.surface_tension, 0.07);
-  EXPECT_EQ(s.drainage.air_face, drilos::core::kFaceXmax);
+  EXPECT_EQ(s.drainage.air_faces, drilos::core::face_bit(drilos::core::kFaceXmax));
   EXPECT_TRUE(s.rigid);
   EXPECT_EQ(s.bridge_law, drilos::core::BridgeLaw::toroidal);
   EXPECT_EQ(s.frames.size(), 2u);
@@ -92,6 +94,22 @@ TEST(SimulationSettings, MissingOrEqualReservoirFacesAreErrors) {
   EXPECT_FALSE(error_of("[drainage]\nair_face = \"zmin\"\nwater_face = \"zmin\"\n").empty());
 }
 
+TEST(SimulationSettings, AirOnTopAndSidesIsOneFaceMask) {
+  using drilos::core::face_bit;
+  const SimulationSettings s = parse(R"([drainage]
+air_faces = ["zmax", "xmin", "xmax", "ymin", "ymax"]
+lateral = "membrane"
+)");
+  EXPECT_EQ(s.drainage.air_faces, face_bit(drilos::core::kFaceZmax) | face_bit(drilos::core::kFaceXmin) |
+                                      face_bit(drilos::core::kFaceXmax) | face_bit(drilos::core::kFaceYmin) |
+                                      face_bit(drilos::core::kFaceYmax));
+  EXPECT_EQ(s.lateral, drilos::core::LateralBoundary::kMembrane);
+  EXPECT_NE(error_of("[drainage]\nair_faces = [\"zmax\", \"top\"]\n").find("drainage.air_faces"), std::string::npos);
+  EXPECT_NE(error_of("[drainage]\nair_faces = [\"zmax\", \"zmax\"]\n").find("twice"), std::string::npos);
+  EXPECT_FALSE(error_of("[drainage]\nair_faces = [\"zmax\", \"zmin\"]\n").empty());  // shares the water face
+  EXPECT_NE(error_of("[drainage]\nlateral = \"loose\"\n").find("drainage.lateral"), std::string::npos);
+}
+
 TEST(SimulationSettings, ListAndRangeTogetherIsAnError) {
   EXPECT_FALSE(error_of("[drainage]\npc_steps = [1.0]\npc_step = 5.0\n").empty());
 }
@@ -104,7 +122,10 @@ TEST(SimulationSettings, NonPositiveStiffnessIsAnError) {
 TEST(SimulationSettings, TomlTextRoundTrips) {
   SimulationSettings s;
   s.drainage.pc_steps = {10.0, 20.5, 40.0};
-  s.drainage.water_face = drilos::core::kFaceYmin;
+  s.drainage.water_faces = drilos::core::face_bit(drilos::core::kFaceYmin);
+  s.drainage.air_faces = drilos::core::face_bit(drilos::core::kFaceZmax) | drilos::core::face_bit(drilos::core::kFaceXmin);
+  s.lateral = drilos::core::LateralBoundary::kMembrane;
+  s.strain = drilos::core::StrainObservable::kLaser;
   s.equilibrium_max_steps = 1234;
   s.materials[1].young_Pa = 2.2e7;
   s.materials[0].cohesion_Pa = 400.0;

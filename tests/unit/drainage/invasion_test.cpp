@@ -252,8 +252,8 @@ TEST(Invasion, ReservoirFacesAreConfigurable) {
   h.throat(p1, W, 100);
   const auto g = h.view();
   auto s = settings();
-  s.air_face = kFaceXmin;
-  s.water_face = kFaceXmax;
+  s.air_faces = face_bit(kFaceXmin);
+  s.water_faces = face_bit(kFaceXmax);
   auto st = saturated_state(g, s);
   EXPECT_EQ(invade(g, st, 150, s).n_invaded, 1);
 }
@@ -285,11 +285,11 @@ TEST(Invasion, RejectsBadSettingsAndNetworksWithClearErrors) {
   s.surface_tension = 0;
   expect_error([&] { validate(s); }, "surface_tension");
   s = settings();
-  s.water_face = s.air_face;
-  expect_error([&] { validate(s); }, "two different reservoir faces");
+  s.water_faces = s.air_faces;
+  expect_error([&] { validate(s); }, "disjoint air and water reservoir faces");
   s = settings();
-  s.air_face = 7;
-  expect_error([&] { validate(s); }, "air_face");
+  s.air_faces = 0;
+  expect_error([&] { validate(s); }, "air_faces");
   // No pore on the air face
   HandGraph closed;
   const auto q0 = closed.pore(1.0), q1 = closed.pore(1.0, 1.0, kBottom);
@@ -307,4 +307,104 @@ TEST(Invasion, RejectsBadSettingsAndNetworksWithClearErrors) {
   ASSERT_EQ(d.size(), 200u);
   EXPECT_DOUBLE_EQ(d.front(), 50.0);
   EXPECT_DOUBLE_EQ(d.back(), 10000.0);
+}
+
+// --- Air on several faces (the sand-box sample: top and four sides in the air) -----------
+
+TEST(Invasion, SymmetricChainInvadedFromTwoOppositeFacesDrainsSymmetrically) {
+  // xmin-air ─100─ a ─300─ b ─500─ c ─300─ d ─100─ xmax-air, with the water reservoir below c:
+  //   c ─50─ W. Entry pressures in Pa; the chain is mirror-symmetric about c.
+  const std::uint8_t kXmin = face_bit(kFaceXmin), kXmax = face_bit(kFaceXmax);
+  HandGraph h;
+  const auto L = h.pore(1.0, 1.0, kXmin), a = h.pore(1.0), b = h.pore(2.0), c = h.pore(4.0),
+             d = h.pore(2.0), e = h.pore(1.0), R = h.pore(1.0, 1.0, kXmax), W = h.pore(1.0, 1.0, kBottom);
+  h.throat(L, a, 100);
+  h.throat(a, b, 300);
+  h.throat(b, c, 500);
+  h.throat(c, d, 500);
+  h.throat(d, e, 300);
+  h.throat(e, R, 100);
+  h.throat(c, W, 50);
+  const auto g = h.view();
+  auto s = settings();
+  s.air_faces = kXmin | kXmax;
+  auto st = saturated_state(g, s);
+  EXPECT_EQ(st.phase[L], kAir);
+  EXPECT_EQ(st.phase[R], kAir);
+  // 150 Pa: the two outer pores drain, one from each face
+  EXPECT_EQ(invade(g, st, 150, s).n_invaded, 2);
+  EXPECT_EQ(st.phase[a], kAir);
+  EXPECT_EQ(st.phase[e], kAir);
+  // 350 Pa: the next pair; the centre (behind 500 Pa from both sides) stays wet
+  EXPECT_EQ(invade(g, st, 350, s).n_invaded, 2);
+  EXPECT_EQ(st.phase[b], kAir);
+  EXPECT_EQ(st.phase[d], kAir);
+  EXPECT_EQ(st.phase[c], kWater);
+  // Saturation: only c (volume 4) of the counted 10 holds water
+  EXPECT_DOUBLE_EQ(saturation(g, st, s), 4.0 / 10.0);
+  // With air on xmin alone the same pressures drain one side only
+  auto one = settings();
+  one.air_faces = kXmin;
+  auto st1 = saturated_state(g, one);
+  invade(g, st1, 150, one);
+  invade(g, st1, 350, one);
+  EXPECT_EQ(st1.phase[b], kAir);
+  EXPECT_EQ(st1.phase[d], kWater);
+  EXPECT_EQ(st1.phase[e], kWater);
+  EXPECT_EQ(st1.phase[R], kWater);  // not a reservoir pore any more: an ordinary wet pore
+}
+
+TEST(Invasion, ClusterReachableOnlyFromASideFaceDrainsOnlyWhenThatFaceIsAir) {
+  // top-air ─900─ p ─50─ water; side-air ─100─ q ─100─ p. Below 900 Pa air can reach p only
+  // from the side face (through q).
+  const std::uint8_t kYmax = face_bit(kFaceYmax);
+  HandGraph h;
+  const auto T = h.pore(1.0, 1.0, kTop), p = h.pore(1.0), q = h.pore(1.0), S = h.pore(1.0, 1.0, kYmax),
+             W = h.pore(1.0, 1.0, kBottom);
+  h.throat(T, p, 900);
+  h.throat(p, W, 50);
+  h.throat(S, q, 100);
+  h.throat(q, p, 100);
+  const auto g = h.view();
+  auto top_only = settings();  // air at the top only: the side pore S is an ordinary pore
+  auto st = saturated_state(g, top_only);
+  invade(g, st, 500, top_only);
+  EXPECT_EQ(st.phase[p], kWater);
+  EXPECT_EQ(st.phase[q], kWater);
+  auto sides = settings();
+  sides.air_faces = kTop | kYmax;
+  auto st2 = saturated_state(g, sides);
+  const auto r = invade(g, st2, 500, sides);
+  EXPECT_EQ(r.n_invaded, 2);
+  EXPECT_EQ(st2.phase[q], kAir);
+  EXPECT_EQ(st2.phase[p], kAir);
+}
+
+TEST(Invasion, WaterCutOffFromTheWaterReservoirIsTrappedWithTwoAirReservoirs) {
+  // top-air ─100─ a ─50─ water;  a ─2000─ c ─2000─ b ─100─ side-air (entry pressures, Pa).
+  // c's only water path runs through a.
+  const std::uint8_t kXmax = face_bit(kFaceXmax);
+  HandGraph h;
+  const auto T = h.pore(1.0, 1.0, kTop), a = h.pore(1.0), c = h.pore(3.0), b = h.pore(1.0),
+             S = h.pore(1.0, 1.0, kXmax), W = h.pore(1.0, 1.0, kBottom);
+  h.throat(T, a, 100);   // top air → a
+  h.throat(a, W, 50);    // a holds the only water path of c:   c ─2000─ a
+  h.throat(c, a, 2000);
+  h.throat(S, b, 100);   // side air → b ─2000─ c
+  h.throat(b, c, 2000);
+  const auto g = h.view();
+  auto s = settings();
+  s.air_faces = kTop | kXmax;
+  auto st = saturated_state(g, s);
+  // 200 Pa: a drains from the top and b from the side; c's only water path ran through a:
+  // it is cut off from the water reservoir and trapped, with air reservoirs on two sides
+  const auto r = invade(g, st, 200, s);
+  EXPECT_EQ(r.n_invaded, 2);
+  EXPECT_EQ(st.phase[c], kWater);
+  EXPECT_TRUE(st.trapped[c]);
+  EXPECT_DOUBLE_EQ(st.trap_pc[c], 200.0);
+  // It never drains afterwards, however high pc goes
+  invade(g, st, 1e5, s);
+  EXPECT_EQ(st.phase[c], kWater);
+  EXPECT_EQ(r.n_trapped_water, 1);
 }

@@ -74,8 +74,8 @@ TEST(PhaseTransfer, SmallParticleMotionKeepsTheSaturationAndTheReservoirs) {
   // Each new pore has the phase of the old pore holding its centre (reservoirs excepted)
   std::int64_t same = 0, counted = 0;
   for (std::int32_t p = 0; p < net2.n_pores(); ++p) {
-    if (net2.pore_faces[p] & face_bit(s.air_face)) { EXPECT_EQ(st.phase[p], kAir); continue; }
-    if (net2.pore_faces[p] & face_bit(s.water_face)) { EXPECT_EQ(st.phase[p], kWater); continue; }
+    if (net2.pore_faces[p] & s.air_faces) { EXPECT_EQ(st.phase[p], kAir); continue; }
+    if (net2.pore_faces[p] & s.water_faces) { EXPECT_EQ(st.phase[p], kWater); continue; }
     const auto o = locate_pore(d.net, net2.pore_centre[p]);
     ASSERT_GE(o, 0);
     ++counted;

@@ -1,15 +1,18 @@
 #pragma once
 // Quasi-static drainage with trapping of both phases (seed paper §2.2, PHYSICS §4): air at
-// pressure 0 enters from one box face (default the top, zmax), water at −pc leaves through
-// another (default the bottom, zmin). At each capillary pressure pc, air invades every water
+// pressure 0 enters from a set of box faces (default the top, zmax; the sand-box sample also
+// has its four sides in the air), water at −pc leaves through another set (default the
+// bottom, zmin). At each capillary pressure pc, air invades every water
 // pore connected through air to the air reservoir across a throat with pc > γ / r_entry and
 // pc > γ / R_body(pore), repeated until stable; water clusters cut off from the water
 // reservoir are then trapped for good, air clusters cut off from the air reservoir too.
 //
 // The invasion runs on an abstract graph (PoreGraph: volumes, body radii, throats with entry
 // radii, reservoir flags) so that hand-built networks test it; graph_of() views a PoreNetwork.
-// Reservoir pores: pores touching the air face are the air reservoir (air from the start);
-// pores touching the water face are the water reservoir (always water).
+// Reservoir pores: pores touching an air face are the air reservoir (air from the start);
+// pores touching a water face and no air face are the water reservoir (always water). With
+// several faces of a phase, all its reservoir pores form one reservoir: invasion starts from
+// every air face, and a cluster is trapped only when it reaches none of its phase's faces.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -25,8 +28,10 @@ struct DrainageSettings {
   double surface_tension = 0.0728;  // γ [N/m] (water, 20 °C)
   // Capillary pressure steps [Pa], strictly increasing, all > 0 (default 50, 100, ..., 10000).
   std::vector<double> pc_steps = default_pc_steps();
-  std::int32_t air_face = kFaceZmax;    // air (non-wetting) reservoir face
-  std::int32_t water_face = kFaceZmin;  // water (wetting) reservoir face
+  // Reservoir faces as face_bit() masks: air (non-wetting) and water (wetting), disjoint,
+  // neither empty.
+  std::uint8_t air_faces = face_bit(kFaceZmax);
+  std::uint8_t water_faces = face_bit(kFaceZmin);
   // Count pores touching any box face in the saturation (YADE's default: no).
   bool boundary_pores_in_saturation = false;
 
@@ -34,7 +39,8 @@ struct DrainageSettings {
   static std::vector<double> default_pc_steps(double first = 50.0, double last = 10000.0,
                                               double step = 50.0);
 };
-// Throws drilos::Error naming the field: γ ≤ 0, faces out of range or equal, pc list empty,
+// Throws drilos::Error naming the field: γ ≤ 0, face masks empty, out of range or sharing a
+// face, pc list empty,
 // non-positive or not strictly increasing.
 void validate(const DrainageSettings& settings);
 

@@ -45,6 +45,25 @@ inline DemSettings coupled_dem_settings() {
   return d;
 }
 
+// Lateral (x, y) boundaries of the DEM sample.
+enum class LateralBoundary : std::uint8_t {
+  // Rigid frictionless side walls: an oedometer (YADE's drainage example, the paper's model).
+  kFixed = 0,
+  // Laterally unconfined sample, as the sand-box cube taped with PTFE (paper §2.3–2.5): each
+  // side is a membrane without stiffness, a wall servo-controlled so that the grains push on
+  // it exactly as hard as the fluid pulls it in (pc × its water-wetted area, from the pore
+  // pressures of the boundary pores; 0 where those pores hold air). The side faces still
+  // close the pore network at the membranes' current positions.
+  kMembrane = 1,
+};
+// The height behind the strain (seed Eq. 7).
+enum class StrainObservable : std::uint8_t {
+  kSurface = 0,  // whole top surface: mean height over a dense grid on the central face
+  kLaser = 1,    // the laser lines (laser_points × laser_lines), as the experiment's sensor
+};
+std::string lateral_name(LateralBoundary b);
+std::string strain_name(StrainObservable o);
+
 struct SimulationSettings {
   // Invasion: γ [N/m], pc steps [Pa] (default 50 … 10 000 in 50 Pa steps), reservoir faces
   DrainageSettings drainage;
@@ -65,6 +84,7 @@ struct SimulationSettings {
   // per pressure step, as in the paper.
   // 0: forces constant through the equilibration (the paper's scheme).
   double fluid_update_displacement = 0.1;
+  LateralBoundary lateral = LateralBoundary::kFixed;
   bool rigid = false;          // particles fixed: invasion only
   bool settle = true;          // equilibrate under gravity at pc = 0 before the first step (h0 after it)
   bool retriangulate = true;   // rebuild the pore network after each equilibration
@@ -82,6 +102,13 @@ struct SimulationSettings {
   // under or out of it shifts the mean by ~1e-3 of the height; more lines sample the
   // whole surface.
   int laser_lines = 1;
+  // Strain from the whole top surface (default) or the laser lines. The surface is sampled
+  // on a surface_grid × surface_grid grid of vertical rays over the central surface_fraction
+  // of the top face (in x and y); each ray reads the highest grain cap it meets, of grains
+  // attached to the sample (touching another grain or the bottom wall, not in free flight).
+  StrainObservable strain = StrainObservable::kSurface;
+  int surface_grid = 48;          // rays per side [-]
+  double surface_fraction = 0.6;  // central fraction of the face's width covered [-]
   bool permeability = true;     // vertical permeability of the water-filled network
   bool tortuosity = true;       // geometric tortuosity, top → bottom
   bool section = true;          // inter-aggregate pore area on the mid-height section
@@ -105,6 +132,9 @@ std::string settings_toml(const SimulationSettings& s);
 // Face name ("xmin" … "zmax") ↔ BoxFace.
 std::int32_t face_from_name(const std::string& name, const std::string& where);
 std::string face_name(std::int32_t face);
+// Comma-separated face names ("zmax,xmin") ↔ face_bit() mask.
+std::uint8_t face_mask_from_names(const std::string& names, const std::string& where);
+std::string face_mask_names(std::uint8_t mask);
 
 // ---------------------------------------------------------------------------------------
 // Per-step record
@@ -114,8 +144,19 @@ struct StepRecord {
   std::int64_t step = 0;           // pressure-step index (0-based)
   double pc = 0.0;                 // [Pa] capillary pressure
   double saturation = 0.0;         // [-] water saturation Sw after the step
-  double height = 0.0;             // [m] mean top-surface height (laser line)
+  double height = 0.0;             // [m] mean top-surface height (the strain observable's)
   double strain = 0.0;             // [-] true vertical strain ln(h0/h) (seed Eq. 7, shrinkage > 0)
+  double strain_surface = 0.0;     // [-] the same from the whole-surface grid
+  double strain_laser = 0.0;       // [-] the same from the laser lines
+  // Layers of a coated sample (NaN without coating), heights from particle centres: the slab
+  // (coating grains, 2 × mean centre height above the floor), the interface layer (matrix
+  // grains that started within one matrix grain diameter of the slab top: from the slab top
+  // to their mean centre height) and the matrix above it (from there to the top surface).
+  double strain_slab = 0.0;        // [-] ln(h0/h) of each layer
+  double strain_interface = 0.0;   // [-]
+  double strain_matrix = 0.0;      // [-]
+  double saturation_slab = 0.0;    // [-] Sw of the pores whose centre lies in the slab
+  double interface_stress = 0.0;   // [Pa] Σ |F_z| of coating–matrix contacts / box area
   double porosity = 0.0;           // [-] in the initial box below the current height
   std::array<std::int64_t, 4> cracks_new{};  // tensile-matrix, tensile-coating, shear-matrix, shear-coating
   std::array<std::int64_t, 4> cracks_cum{};  // cumulative, same order
@@ -176,6 +217,8 @@ struct RunResult {
   double initial_height = 0.0;       // [m] h0
   std::array<std::int64_t, 4> throat_class_count{};  // P1..P4 of the initial network
   std::array<double, 4> throat_class_fraction{};
+  std::array<std::int64_t, 4> settle_cracks{};  // bonds broken while settling (before step 0),
+                                                // included in every step's cracks_cum
   std::uint64_t final_hash = 0;      // DEM state hash ⊕ phases (determinism checks)
   std::vector<std::uint8_t> final_phase;  // per pore of the final network
   std::vector<Vec3> final_position;       // [m]

@@ -65,6 +65,44 @@ void laser_line(std::span<const Vec3> position, std::span<const double> radius,
                 const Vec3& box_lo, const Vec3& box_hi, const LaserLineSettings& settings,
                 LaserLine& line);
 
+// Whole-surface height of the top face, as a profile laser swept over the whole face would
+// see it: an n × n grid of vertical rays at the centres of equal cells covering the central
+// `fraction` of the box's x and y widths; each ray reads the highest cap zc + √(r² − d²) of
+// the grains it meets (d its horizontal distance to the centre), among those with mask 1
+// (empty mask: all). A ray that meets no grain looks through a hole down to the floor and
+// reads box_lo.z. O(n_grains + rays covered); `grid` is reused.
+struct SurfaceGridSettings {
+  int n = 48;              // rays per side [-]
+  double fraction = 0.6;   // central fraction of each horizontal width covered, in (0, 1] [-]
+};
+struct SurfaceGrid {
+  std::vector<double> height;  // [m] n × n, row-major in (y, x)
+  int n_hits = 0;              // rays that met a grain
+  double mean_height = 0.0;    // [m] mean over all rays
+};
+void surface_grid(std::span<const Vec3> position, std::span<const double> radius,
+                  std::span<const std::uint8_t> mask, const Vec3& box_lo, const Vec3& box_hi,
+                  const SurfaceGridSettings& settings, SurfaceGrid& grid);
+
+// Layers of a coated sample, from particle centres (material 1 = coating, 0 = matrix), above
+// the floor z = floor_z [m]:
+//   slab       2 × (mean centre height of the coating grains − floor): exact for a uniform
+//              layer resting on the floor;
+//   interface  from the slab top to the mean centre height of the interface grains (the
+//              matrix grains marked by interface_layer());
+//   matrix     from there to the top surface height `top` [m].
+// NaN heights when a class of grains is missing.
+struct LayerHeights {
+  double slab = 0.0, interface = 0.0, matrix = 0.0;  // [m]
+};
+LayerHeights layer_heights(std::span<const Vec3> position, std::span<const std::int32_t> material,
+                           std::span<const std::uint8_t> interface, double floor_z, double top);
+// Interface layer: the matrix grains whose lowest point (zc − r) lies less than one largest
+// matrix grain diameter above the slab top (2 × mean coating centre height above the floor).
+// Empty when the packing has no coating grain.
+std::vector<std::uint8_t> interface_layer(std::span<const Vec3> position, std::span<const double> radius,
+                                          std::span<const std::int32_t> material, double floor_z);
+
 // Engineering strain with shrinkage positive: e = (h0 − h) / h0   [-]
 inline double engineering_strain(double h, double h0) { return (h0 - h) / h0; }
 // True (logarithmic) strain, seed Eq. 7: ε = ln(1 + e) with the signed engineering strain

@@ -10,6 +10,7 @@
 //
 // Output folder of `drilos run --out DIR`:
 //   DIR/packing.h5, DIR/packing_coated.h5             pack
+//   DIR/<stage>/ranges/probes/*.h5, ranges.toml        ranges     (optional: [sweep.range_finding])
 //   DIR/<stage>/sweep/runs/run_NNNNN.h5, sweep.h5     sweep      (<stage> = matrix, coated)
 //   DIR/<stage>/forest.h5, train.toml, train.json     train
 //   DIR/<stage>/calibration.toml, calibration.json    calibrate
@@ -25,6 +26,7 @@
 #include "drilos/core/drainage_run.hpp"
 #include "drilos/core/packing.hpp"
 #include "drilos/calib/empirical.hpp"
+#include "drilos/pipeline/range_finding.hpp"
 #include "drilos/pipeline/sweep.hpp"
 
 namespace drilos {
@@ -73,6 +75,7 @@ struct Preset {
   core::PackingSettings packing;
   core::SimulationSettings simulation;
   SweepSettings sweep;
+  RangeFindingSettings range_finding;  // [sweep.range_finding]
   TrainSettings train;
   CalibrateSettings calibrate;
   PipelineSettings pipeline;

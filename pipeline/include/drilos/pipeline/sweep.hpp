@@ -138,6 +138,11 @@ struct SweepResult {
 SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettings& sim,
                       const SweepSettings& s, const SweepOptions& options);
 
+// One simulation's file (sweep_dir/runs/run_NNNNN.h5 layout), written atomically, and read
+// back only when it carries `identity` (else drilos::Error naming the file).
+void write_run_record(const std::filesystem::path& path, const SimulationRecord& r, const std::string& identity);
+SimulationRecord read_run_record(const std::filesystem::path& path, const std::string& identity);
+
 // The identity a run file must carry to be resumed (hash of packing, sim and sweep settings).
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash);

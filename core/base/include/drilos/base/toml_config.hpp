@@ -48,7 +48,7 @@ class ConfigFile {
 class ConfigTable {
  public:
   bool has(const std::string& key) const;
-  // Supported T: double, int64_t, bool, std::string, std::vector<double>.
+  // Supported T: double, int64_t, bool, std::string, std::vector<double>, std::vector<std::string>.
   // Integers are accepted where a double is expected; everything else is a type error.
   template <class T> T get(const std::string& key, const T& fallback) const;
   template <class T> T require(const std::string& key) const;

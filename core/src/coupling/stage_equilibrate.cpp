@@ -1,0 +1,76 @@
+// Stage 3 of a pressure step: DEM steps until mechanical equilibrium under the fluid forces
+// (docs/physics.md § equilibrium): the mean unbalanced-force ratio below the tolerance and no
+// particle above the max-force bound, checked every check_interval steps after min_steps, or
+// the step cap. Particle speeds are sampled at every check (seed Figs. 8–9).
+//
+// The fluid forces follow the grains (an improvement on the paper's scheme, which holds them
+// constant): at a check where a grain has moved more than fluid_update_displacement × R since
+// the network was built, the network is rebuilt forces-only (no throat radii: the invasion
+// stays once per step, as in the paper), the phases are carried over and the forces
+// re-evaluated, and the equilibration goes on. fluid_update_displacement = 0 restores the
+// paper's scheme.
+#include <algorithm>
+#include <cmath>
+
+#include "run_context.hpp"
+
+namespace drilos::core::run {
+namespace {
+
+// Largest displacement since `anchor` relative to the particle radius [-].
+double max_relative_displacement(const std::vector<Vec3>& pos, const std::vector<Vec3>& anchor,
+                                 const std::vector<double>& radius) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < pos.size(); ++i)
+    worst = std::max(worst, (pos[i] - anchor[i]).squaredNorm() / (radius[i] * radius[i]));
+  return std::sqrt(worst);
+}
+
+}  // namespace
+
+void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
+  if (c.s.rigid) return;
+  const SimulationSettings& s = c.s;
+  const auto t0 = Clock::now();
+  const double t_other0 = r.t_triangulation + r.t_invasion + r.t_forces;
+  const bool follow = follow_fluid && s.retriangulate && s.fluid_update_displacement > 0.0;
+  std::vector<Vec3> anchor;
+  if (follow) anchor = c.state.position;
+  std::int64_t done = 0;
+  bool converged = false;
+  double ratio = 0.0, max_ratio = 0.0;
+  while (done < s.equilibrium_max_steps) {
+    const std::int64_t n = std::min(s.equilibrium_check_interval, s.equilibrium_max_steps - done);
+    steps(c.model, c.state, n);
+    done += n;
+    c.speeds.add(c.state.velocity);
+    const bool checked = done >= s.equilibrium_min_steps;
+    if (checked) {
+      ratio = unbalanced_force_ratio(c.model, c.state);
+      max_ratio = max_unbalanced_force_ratio(c.model, c.state);
+    }
+    // Forces follow the grains: rebuild (forces only), transfer, re-evaluate, go on
+    if (follow && done < s.equilibrium_max_steps &&
+        max_relative_displacement(c.state.position, anchor, c.packing.radius) > s.fluid_update_displacement) {
+      retriangulate_stage(c, r, true);
+      fluid_forces_stage(c, r);
+      ++r.network_updates;
+      anchor = c.state.position;
+      continue;
+    }
+    if (checked && ratio < s.equilibrium_tolerance && max_ratio < s.equilibrium_max_force_ratio) {
+      converged = true;
+      break;
+    }
+  }
+  r.equilibrium_steps = done;
+  r.converged = converged || s.equilibrium_max_steps == 0;
+  r.unbalanced_ratio = ratio;
+  r.max_force_ratio = max_ratio;
+  r.time_s = c.state.time_s;
+  for (int w = 0; w < 6; ++w) r.wall_force[static_cast<std::size_t>(w)] = c.state.walls[static_cast<std::size_t>(w)].force_N;
+  // DEM time excludes the network updates and force evaluations made within it
+  r.t_dem += seconds_since(t0) - (r.t_triangulation + r.t_invasion + r.t_forces - t_other0);
+}
+
+}  // namespace drilos::core::run

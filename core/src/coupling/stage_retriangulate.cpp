@@ -1,0 +1,63 @@
+// Stage 4 of a pressure step: the pore network of the moved packing (seed §2.2: "the mesh of
+// the triangulation was updated according to the particle movement"). Each new pore takes the
+// phase of the old pore that held its centre; reservoirs and trapping are re-evaluated at the
+// current pc. Also called forces-only (no throat radii) by the equilibration (stage 3).
+#include <algorithm>
+
+#include "run_context.hpp"
+
+namespace drilos::core::run {
+namespace {
+
+// Over transfer_state(), which gives water to a new pore outside the old network: the only
+// such space is above the old box top (the box grows when a sphere rises above it), which is
+// open to the air reservoir. Without this a sphere thrown up from the surface sits in a
+// "water" pore and is pulled further up by suction, without bound.
+void air_above_old_top(const PoreNetwork& old_net, const PoreNetwork& net, DrainageState& ds,
+                       const DrainageSettings& settings) {
+  bool changed = false;
+  for (std::int32_t q = 0; q < net.n_pores(); ++q) {
+    const auto k = static_cast<std::size_t>(q);
+    if (ds.phase[k] != kWater || net.pore_centre[k].z() <= old_net.box_hi.z()) continue;
+    ds.phase[k] = kAir;
+    ds.trapped[k] = 0;
+    ds.trap_pc[k] = 0.0;
+    changed = true;
+  }
+  if (changed) update_trapping(graph_of(net), ds, settings);
+}
+
+}  // namespace
+
+void network_box(const Context& c, Vec3& lo, Vec3& hi) {
+  lo = c.packing.box_lo;
+  hi = c.packing.box_hi;
+  // Side and bottom planes where the DEM has walls (membranes move with the sample)
+  if (!c.s.rigid)
+    for (int w = 0; w < 5; ++w) {
+      const Wall& wall = c.state.walls[static_cast<std::size_t>(w)];
+      if (wall.mode == WallMode::kOff) continue;
+      (w % 2 == 0 ? lo : hi)[w / 2] = wall.position_m;
+    }
+  // The top raised over any sphere that rose above the box
+  const auto& pos = c.positions();
+  for (std::size_t i = 0; i < pos.size(); ++i)
+    if (pos[i].z() >= c.packing.box_hi.z()) hi.z() = std::max(hi.z(), pos[i].z() + c.packing.radius[i]);
+}
+
+void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
+  auto t0 = Clock::now();
+  Vec3 lo, hi;
+  network_box(c, lo, hi);
+  PoreNetworkSettings ps;
+  ps.compute_throat_radii = !forces_only;
+  PoreNetwork next = build_pore_network(c.positions(), c.packing.radius, lo, hi, ps);
+  r.t_triangulation += seconds_since(t0);
+  t0 = Clock::now();
+  c.ds = transfer_state(c.net, c.ds, next, c.s.drainage);
+  air_above_old_top(c.net, next, c.ds, c.s.drainage);
+  c.net = std::move(next);
+  r.t_invasion += seconds_since(t0);
+}
+
+}  // namespace drilos::core::run

@@ -1,0 +1,69 @@
+#pragma once
+// Range finding before a sweep (docs/pipeline.md § ranges): the paper's micro-parameter
+// ranges need not contain the measured response of our packings. Before the sweep, the
+// corners and the centre of the ranges are simulated (5 probes); if a target macro parameter
+// (mean ± se of a, b or c) lies outside the span of the probes' responses, both ranges are
+// widened by `widen_factor` at both ends on a log scale, within the physical limits the
+// preset sets, and the new corners are probed, until every target lies inside or the limits
+// are reached. The sweep then samples the found ranges. Nothing is silent: ranges.toml holds
+// the original and found ranges, every probe and the verdict, and when the targets cannot be
+// reached it names the nearest reachable a, b, c (also on the log).
+//
+// Probes are written one by one (atomically) under dir/probes/, each carrying the identity of
+// its packing, settings and parameters, so an interrupted range finding resumes without
+// redoing finished probes; ranges.toml is written last.
+#include <array>
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "drilos/calib/empirical.hpp"
+#include "drilos/core/drainage_run.hpp"
+#include "drilos/pipeline/sweep.hpp"
+
+namespace drilos {
+class ConfigTable;
+}
+
+namespace drilos::pipeline {
+
+// [sweep.range_finding]
+struct RangeFindingSettings {
+  bool enabled = false;               // probe and widen before the sweep
+  double widen_factor = 10.0;         // [-] each round multiplies upper and divides lower ends by it
+  int max_rounds = 3;                 // [-] widening rounds after the first probe round
+  // Physical limits of the ranges [Pa] (a decade beyond the paper's ranges by default, and
+  // never below what the DEM runs stably: particles down to 1e5 Pa, bonds down to 10 Pa)
+  double young_min_Pa = 1e5, young_max_Pa = 9e7;
+  double bond_strength_min_Pa = 10.0, bond_strength_max_Pa = 1e15;
+};
+// Reads [sweep.range_finding] (missing keys keep their defaults; bad values name the key).
+RangeFindingSettings read_range_finding_settings(const ConfigTable& t);
+std::string range_finding_toml(const RangeFindingSettings& s);
+
+struct RangeFindingResult {
+  MaterialRanges original, found;                  // of the varied material
+  std::vector<SimulationRecord> probes;            // every probe, in order (index = probe id)
+  std::vector<int> probe_round;                    // round of each probe
+  std::array<double, 3> target{}, target_se{};     // a, b, c: mean and se
+  std::array<double, 3> span_min{}, span_max{};    // response span of the ok probes (final ranges)
+  std::array<bool, 3> inside{};                    // target interval overlaps the span
+  bool reached = false;                            // all three inside
+  bool at_limits = false;                          // stopped because the limits were reached
+  int rounds = 0;                                  // widening rounds done
+  std::array<double, 3> nearest{};                 // a, b, c of the probe nearest the target (Eq. 8)
+  std::vector<double> nearest_params;              // its micro parameters [Pa]
+  double nearest_objective = 0.0;                  // its Eq. 8 objective [-]
+};
+
+// Runs (or resumes) the range finding of `sweep.material` against `target`; writes
+// dir/probes/probe_NNNNN.h5 and dir/ranges.toml. Progress and the verdict go to `log`.
+RangeFindingResult find_ranges(const core::Packing& packing, const core::SimulationSettings& sim,
+                               const SweepSettings& sweep, const RangeFindingSettings& rf,
+                               const calib::MacroParameters& target, const std::filesystem::path& dir,
+                               const std::string& packing_hash, std::ostream& log);
+// The found ranges of a finished range finding (dir/ranges.toml), to sample in the sweep.
+MaterialRanges read_found_ranges(const std::filesystem::path& ranges_toml);
+
+}  // namespace drilos::pipeline

@@ -1,0 +1,260 @@
+// Range finding before a sweep (range_finding.hpp).
+#include "drilos/pipeline/range_finding.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "drilos/base/atomic_file.hpp"
+#include "drilos/base/error.hpp"
+#include "drilos/base/hash.hpp"
+#include "drilos/base/toml_config.hpp"
+
+namespace drilos::pipeline {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+MaterialRanges& ranges_of(SweepSettings& s) { return s.material == core::kCoating ? s.coating : s.matrix; }
+
+// Identity of one probe: packing, simulation settings and its two parameter values.
+std::string probe_identity(const core::SimulationSettings& sim, std::int32_t material,
+                           const std::vector<double>& params, const std::string& packing_hash) {
+  core::SimulationSettings sk = settings_for_draw(sim, material, params);
+  sk.dem.n_threads = 1;
+  const std::string text = core::settings_toml(sk) + "\npacking " + packing_hash + "\nprobe";
+  Hasher h;
+  h.bytes(text.data(), text.size());
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h.digest()));
+  return buf;
+}
+
+// The 4 corners and the centre (geometric where a range is on a log scale) of the ranges.
+std::vector<std::vector<double>> probe_points(const MaterialRanges& r) {
+  const auto mid = [](double lo, double hi, bool log) { return log ? std::sqrt(lo * hi) : 0.5 * (lo + hi); };
+  return {{r.young_min_Pa, r.bond_strength_min_Pa},
+          {r.young_min_Pa, r.bond_strength_max_Pa},
+          {r.young_max_Pa, r.bond_strength_min_Pa},
+          {r.young_max_Pa, r.bond_strength_max_Pa},
+          {mid(r.young_min_Pa, r.young_max_Pa, r.young_log),
+           mid(r.bond_strength_min_Pa, r.bond_strength_max_Pa, r.bond_strength_log)}};
+}
+
+// Eq. 8 objective of one probe against the target [-].
+double objective(const SimulationRecord& p, const std::array<double, 3>& t) {
+  return (std::abs((p.a - t[0]) / t[0]) + std::abs((p.b - t[1]) / t[1]) + std::abs((p.c - t[2]) / t[2])) / 3.0;
+}
+
+std::string ranges_toml(const std::string& table, const MaterialRanges& r) {
+  std::ostringstream o;
+  o << "[" << table << "]\n";
+  o << "young_min = " << num(r.young_min_Pa) << "            # [Pa]\n";
+  o << "young_max = " << num(r.young_max_Pa) << "            # [Pa]\n";
+  o << "young_log = " << (r.young_log ? "true" : "false") << "\n";
+  o << "bond_strength_min = " << num(r.bond_strength_min_Pa) << "    # [Pa]\n";
+  o << "bond_strength_max = " << num(r.bond_strength_max_Pa) << "    # [Pa]\n";
+  o << "bond_strength_log = " << (r.bond_strength_log ? "true" : "false") << "\n";
+  return o.str();
+}
+
+void write_result(const std::filesystem::path& path, const RangeFindingResult& r, std::int32_t material) {
+  static const char* kNames[3] = {"a", "b", "c"};
+  std::ostringstream o;
+  o << "# Range finding of the " << material_name(material) << " micro parameters before the sweep\n";
+  o << "# (drilos run, docs/pipeline.md § ranges). Probes: corners and centre of each round's ranges.\n";
+  o << "reached = " << (r.reached ? "true" : "false") << "      # every target (mean ± se) inside the probes' span\n";
+  o << "at_limits = " << (r.at_limits ? "true" : "false") << "\n";
+  o << "rounds = " << r.rounds << "\n";
+  o << "nearest_objective = " << num(r.nearest_objective) << "   # Eq. 8 of the probe nearest the target [-]\n";
+  o << "nearest_params = [" << num(r.nearest_params.empty() ? kNaN : r.nearest_params[0]) << ", "
+    << num(r.nearest_params.size() < 2 ? kNaN : r.nearest_params[1]) << "]   # [Pa] young, bond_strength\n";
+  o << "nearest_macro = [" << num(r.nearest[0]) << ", " << num(r.nearest[1]) << ", " << num(r.nearest[2])
+    << "]   # a [1/Pa], b [1/Pa], c [-]\n\n";
+  o << ranges_toml("original", r.original) << "\n" << ranges_toml("found", r.found) << "\n";
+  for (int k = 0; k < 3; ++k) {
+    o << "[target." << kNames[k] << "]\n";
+    o << "mean = " << num(r.target[static_cast<std::size_t>(k)]) << "\nse = " << num(r.target_se[static_cast<std::size_t>(k)])
+      << "\nspan = [" << num(r.span_min[static_cast<std::size_t>(k)]) << ", " << num(r.span_max[static_cast<std::size_t>(k)])
+      << "]\ninside = " << (r.inside[static_cast<std::size_t>(k)] ? "true" : "false") << "\n\n";
+  }
+  for (std::size_t k = 0; k < r.probes.size(); ++k) {
+    const SimulationRecord& p = r.probes[k];
+    o << "[[probe]]\nround = " << r.probe_round[k] << "\nyoung = " << num(p.params[0])
+      << "\nbond_strength = " << num(p.params[1]) << "\nstatus = \"" << to_string(p.status) << "\"\n";
+    if (!p.reason.empty()) {
+      std::string reason = p.reason;
+      for (char& ch : reason)
+        if (ch == '"' || ch == '\\' || ch == '\n') ch = '\'';
+      o << "reason = \"" << reason << "\"\n";
+    }
+    o << "a = " << num(p.a) << "\nb = " << num(p.b) << "\nc = " << num(p.c) << "\nx_star = " << num(p.x_star)
+      << "\nn_unconverged = " << p.n_unconverged << "\n\n";
+  }
+  write_text_atomic(path, o.str());
+}
+
+}  // namespace
+
+RangeFindingSettings read_range_finding_settings(const ConfigTable& t) {
+  RangeFindingSettings s;
+  s.enabled = t.get<bool>("enabled", s.enabled);
+  s.widen_factor = t.get("widen_factor", s.widen_factor);
+  if (!(s.widen_factor > 1.0) || !std::isfinite(s.widen_factor))
+    t.fail("widen_factor", num(s.widen_factor), "a finite factor > 1");
+  const std::int64_t rounds = t.get<std::int64_t>("max_rounds", s.max_rounds);
+  if (rounds < 0 || rounds > 20) t.fail("max_rounds", std::to_string(rounds), "an integer in 0 … 20");
+  s.max_rounds = static_cast<int>(rounds);
+  const auto limits = [&](const std::string& key, double& lo, double& hi) {
+    if (!t.has(key)) return;
+    const auto v = t.require<std::vector<double>>(key);
+    if (v.size() != 2 || !(v[0] > 0.0) || !(v[1] > v[0]) || !std::isfinite(v[1]))
+      t.fail(key, std::to_string(v.size()) + " values", "[lower, upper] with 0 < lower < upper [Pa]");
+    lo = v[0];
+    hi = v[1];
+  };
+  limits("young_limits", s.young_min_Pa, s.young_max_Pa);
+  limits("bond_strength_limits", s.bond_strength_min_Pa, s.bond_strength_max_Pa);
+  return s;
+}
+
+std::string range_finding_toml(const RangeFindingSettings& s) {
+  std::ostringstream o;
+  o << "[sweep.range_finding]\nenabled = " << (s.enabled ? "true" : "false") << "\nwiden_factor = "
+    << num(s.widen_factor) << "\nmax_rounds = " << s.max_rounds << "\nyoung_limits = [" << num(s.young_min_Pa) << ", "
+    << num(s.young_max_Pa) << "]\nbond_strength_limits = [" << num(s.bond_strength_min_Pa) << ", "
+    << num(s.bond_strength_max_Pa) << "]\n";
+  return o.str();
+}
+
+RangeFindingResult find_ranges(const core::Packing& packing, const core::SimulationSettings& sim,
+                               const SweepSettings& sweep, const RangeFindingSettings& rf,
+                               const calib::MacroParameters& target, const std::filesystem::path& dir,
+                               const std::string& packing_hash, std::ostream& log) {
+  RangeFindingResult out;
+  SweepSettings s = sweep;
+  out.original = ranges_of(s);
+  out.target = {target.a, target.b, target.c};
+  out.target_se = {target.se_a, target.se_b, target.se_c};
+  for (double t : out.target)
+    if (!(std::abs(t) > 0.0) || !std::isfinite(t))
+      fail("range finding", "target", num(t), "finite, non-zero empirical a, b, c");
+  std::filesystem::create_directories(dir / "probes");
+  const std::string mname = material_name(s.material);
+  std::int64_t next = 0;
+  out.nearest_objective = std::numeric_limits<double>::infinity();
+  for (int round = 0;; ++round) {
+    MaterialRanges& r = ranges_of(s);
+    // Probe the corners and the centre (each probe resumable from its file)
+    for (const auto& params : probe_points(r)) {
+      const auto path = dir / "probes" / ("probe_" + std::to_string(100000 + next).substr(1) + ".h5");
+      const std::string id = probe_identity(sim, s.material, params, packing_hash);
+      SimulationRecord rec;
+      if (std::filesystem::exists(path)) {
+        rec = read_run_record(path, id);
+      } else {
+        rec = run_one(packing, sim, s, next, params);
+        write_run_record(path, rec, id);
+      }
+      log << "  " << mname << " ranges: probe " << next << " (round " << round << ") E " << num(params[0])
+          << " Pa, σt " << num(params[1]) << " Pa: "
+          << (rec.status == RunStatus::ok
+                  ? "a " + num(rec.a) + ", b " + num(rec.b) + ", c " + num(rec.c)
+                  : std::string(to_string(rec.status)) + " (" + rec.reason + ")")
+          << "\n" << std::flush;
+      out.probes.push_back(rec);
+      out.probe_round.push_back(round);
+      ++next;
+    }
+    // Span of the responses of this round's probes; where the targets lie
+    out.span_min.fill(std::numeric_limits<double>::infinity());
+    out.span_max.fill(-std::numeric_limits<double>::infinity());
+    for (std::size_t k = out.probes.size() - 5; k < out.probes.size(); ++k) {
+      const SimulationRecord& p = out.probes[k];
+      if (p.status != RunStatus::ok) continue;
+      const std::array<double, 3> m = {p.a, p.b, p.c};
+      for (std::size_t q = 0; q < 3; ++q) {
+        out.span_min[q] = std::min(out.span_min[q], m[q]);
+        out.span_max[q] = std::max(out.span_max[q], m[q]);
+      }
+    }
+    for (const SimulationRecord& p : out.probes) {
+      if (p.status != RunStatus::ok) continue;
+      const double of = objective(p, out.target);
+      if (of < out.nearest_objective) {
+        out.nearest_objective = of;
+        out.nearest = {p.a, p.b, p.c};
+        out.nearest_params = p.params;
+      }
+    }
+    out.reached = true;
+    for (std::size_t q = 0; q < 3; ++q) {
+      const double lo = out.target[q] - out.target_se[q], hi = out.target[q] + out.target_se[q];
+      out.inside[q] = hi >= out.span_min[q] && lo <= out.span_max[q];
+      out.reached = out.reached && out.inside[q];
+    }
+    out.found = r;
+    out.rounds = round;
+    if (out.reached || round >= rf.max_rounds) break;
+    // Widen both ranges at both ends on a log scale, within the limits
+    MaterialRanges w = r;
+    w.young_min_Pa = std::max(rf.young_min_Pa, r.young_min_Pa / rf.widen_factor);
+    w.young_max_Pa = std::min(rf.young_max_Pa, r.young_max_Pa * rf.widen_factor);
+    w.bond_strength_min_Pa = std::max(rf.bond_strength_min_Pa, r.bond_strength_min_Pa / rf.widen_factor);
+    w.bond_strength_max_Pa = std::min(rf.bond_strength_max_Pa, r.bond_strength_max_Pa * rf.widen_factor);
+    w.young_log = w.bond_strength_log = true;
+    if (w.young_min_Pa == r.young_min_Pa && w.young_max_Pa == r.young_max_Pa &&
+        w.bond_strength_min_Pa == r.bond_strength_min_Pa && w.bond_strength_max_Pa == r.bond_strength_max_Pa) {
+      out.at_limits = true;
+      break;
+    }
+    r = w;
+  }
+  // The verdict, plainly
+  if (out.reached) {
+    log << "  " << mname << " ranges: targets inside the response of E " << num(out.found.young_min_Pa) << " … "
+        << num(out.found.young_max_Pa) << " Pa, σt " << num(out.found.bond_strength_min_Pa) << " … "
+        << num(out.found.bond_strength_max_Pa) << " Pa\n";
+  } else {
+    std::ostringstream w;
+    w << "warning: " << mname << " range finding: the empirical a, b, c (mean ± se) are not all inside the "
+      << "response of the ranges tried (E " << num(out.found.young_min_Pa) << " … " << num(out.found.young_max_Pa)
+      << " Pa, σt " << num(out.found.bond_strength_min_Pa) << " … " << num(out.found.bond_strength_max_Pa)
+      << " Pa" << (out.at_limits ? ", the preset's limits" : "") << "); nearest probe: a " << num(out.nearest[0])
+      << ", b " << num(out.nearest[1]) << ", c " << num(out.nearest[2]) << " (targets " << num(out.target[0]) << ", "
+      << num(out.target[1]) << ", " << num(out.target[2]) << "; Eq. 8 objective " << num(100 * out.nearest_objective)
+      << " %)\n";
+    log << "  " << w.str();
+    std::fputs(w.str().c_str(), stderr);
+  }
+  write_result(dir / "ranges.toml", out, s.material);
+  return out;
+}
+
+MaterialRanges read_found_ranges(const std::filesystem::path& ranges_toml) {
+  ConfigFile doc = ConfigFile::load(ranges_toml);
+  const ConfigTable f = doc.table("found");
+  MaterialRanges r;
+  r.young_min_Pa = f.require<double>("young_min");
+  r.young_max_Pa = f.require<double>("young_max");
+  r.young_log = f.require<bool>("young_log");
+  r.bond_strength_min_Pa = f.require<double>("bond_strength_min");
+  r.bond_strength_max_Pa = f.require<double>("bond_strength_max");
+  r.bond_strength_log = f.require<bool>("bond_strength_log");
+  if (!(r.young_min_Pa > 0.0 && r.young_max_Pa > r.young_min_Pa && r.bond_strength_min_Pa > 0.0 &&
+        r.bond_strength_max_Pa > r.bond_strength_min_Pa))
+    fail(ranges_toml.string(), "found", "inverted or non-positive ranges", "0 < min < max for young and bond_strength");
+  return r;
+}
+
+}  // namespace drilos::pipeline

@@ -1,0 +1,117 @@
+// Range finding before a sweep: probes at the corners and centre of the ranges, widening on
+// a log scale towards targets outside the probes' response, limits, the verdict, resume.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "drilos/core/packing_input.hpp"
+#include "drilos/pipeline/range_finding.hpp"
+
+namespace pl = drilos::pipeline;
+namespace core = drilos::core;
+
+namespace {
+
+const core::Packing& packing() {
+  static const core::Packing p = core::load_packing(std::string(DRILOS_SOURCE_DIR) + "/tests/e2e/data/fcc_small.txt");
+  return p;
+}
+
+core::SimulationSettings simulation() {
+  core::SimulationSettings s;
+  s.drainage.pc_steps = {1500, 3000, 4500, 6000, 7500, 9000, 10500, 12000};
+  s.equilibrium_max_steps = 400;
+  s.permeability = s.tortuosity = s.section = false;
+  s.laser_points = 64;
+  return s;
+}
+
+pl::SweepSettings sweep() {
+  pl::SweepSettings s;
+  s.min_points_per_segment = 3;
+  return s;
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("drilos_range_finding_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+drilos::calib::MacroParameters target_of(const pl::SimulationRecord& r, double scale) {
+  drilos::calib::MacroParameters t;
+  t.a = r.a * scale;
+  t.b = r.b * scale;
+  t.c = r.c * scale;
+  t.se_a = std::abs(t.a) * 1e-3;
+  t.se_b = std::abs(t.b) * 1e-3;
+  t.se_c = std::abs(t.c) * 1e-3;
+  return t;
+}
+
+}  // namespace
+
+TEST(RangeFinding, TargetsInsideTheFirstProbesKeepTheRanges) {
+  // The centre's own response lies inside the span of the corners-and-centre probes
+  const auto sim = simulation();
+  const auto s = sweep();
+  const pl::SimulationRecord centre = pl::run_one(packing(), sim, s, 0, {7.5e6, 700.0});
+  ASSERT_EQ(centre.status, pl::RunStatus::ok) << centre.reason;
+  std::ostringstream log;
+  const auto dir = fresh_dir("inside");
+  const auto r = pl::find_ranges(packing(), sim, s, {}, target_of(centre, 1.0), dir, "hash", log);
+  EXPECT_TRUE(r.reached) << log.str();
+  EXPECT_EQ(r.rounds, 0);
+  EXPECT_EQ(r.probes.size(), 5u);
+  EXPECT_EQ(r.found.young_min_Pa, s.matrix.young_min_Pa);
+  EXPECT_EQ(r.found.bond_strength_max_Pa, s.matrix.bond_strength_max_Pa);
+  EXPECT_TRUE(std::filesystem::exists(dir / "ranges.toml"));
+  const auto found = pl::read_found_ranges(dir / "ranges.toml");
+  EXPECT_EQ(found.young_max_Pa, s.matrix.young_max_Pa);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RangeFinding, UnreachableTargetsWidenByTheFactorUpToTheLimitsAndSaySo) {
+  const auto sim = simulation();
+  const auto s = sweep();
+  const pl::SimulationRecord centre = pl::run_one(packing(), sim, s, 0, {7.5e6, 700.0});
+  ASSERT_EQ(centre.status, pl::RunStatus::ok) << centre.reason;
+  pl::RangeFindingSettings rf;
+  rf.enabled = true;
+  rf.max_rounds = 2;
+  rf.young_min_Pa = 1e6;  // limit reached in the second widening: 6e6 / 10 = 6e5 → 1e6
+  const auto target = target_of(centre, 1e6);  // a million times the response: unreachable
+  const auto dir = fresh_dir("widen");
+  std::ostringstream log;
+  const auto r = pl::find_ranges(packing(), sim, s, rf, target, dir, "hash", log);
+  EXPECT_FALSE(r.reached);
+  EXPECT_EQ(r.rounds, 2);
+  EXPECT_EQ(r.probes.size(), 15u);
+  // Round 1: a decade each way; round 2: another, clamped at the young limit
+  EXPECT_DOUBLE_EQ(r.found.young_min_Pa, 1e6);
+  EXPECT_DOUBLE_EQ(r.found.young_max_Pa, 9e7);           // 9e6 × 100, clamped at the default limit 9e7
+  EXPECT_DOUBLE_EQ(r.found.bond_strength_min_Pa, 10.0);   // 400 / 100, clamped at the default limit 10
+  EXPECT_DOUBLE_EQ(r.found.bond_strength_max_Pa, 1e5);    // 1000 × 100
+  EXPECT_TRUE(r.found.young_log && r.found.bond_strength_log);
+  // The verdict names the nearest reachable response
+  EXPECT_NE(log.str().find("nearest probe"), std::string::npos) << log.str();
+  EXPECT_GT(r.nearest_objective, 0.9);
+  // An interrupted range finding resumes from its probe files: the same result, no new run
+  const auto first_probe = dir / "probes" / "probe_00000.h5";
+  const auto stamp = std::filesystem::last_write_time(first_probe);
+  std::filesystem::remove(dir / "ranges.toml");
+  std::ostringstream log2;
+  const auto again = pl::find_ranges(packing(), sim, s, rf, target, dir, "hash", log2);
+  EXPECT_EQ(std::filesystem::last_write_time(first_probe), stamp);
+  ASSERT_EQ(again.probes.size(), r.probes.size());
+  for (std::size_t k = 0; k < r.probes.size(); ++k) {
+    EXPECT_EQ(again.probes[k].params, r.probes[k].params) << k;
+    EXPECT_EQ(again.probes[k].a, r.probes[k].a) << k;
+  }
+  EXPECT_EQ(again.found.young_max_Pa, r.found.young_max_Pa);
+  // Probes of another packing are refused, naming the file
+  std::ostringstream log3;
+  EXPECT_THROW(pl::find_ranges(packing(), sim, s, rf, target, dir, "other", log3), std::exception);
+  std::filesystem::remove_all(dir);
+}
