@@ -47,6 +47,10 @@ std::int32_t read_face(const ConfigTable& t, const std::string& key, std::int32_
   t.fail(key, "'" + name + "'", "one of xmin, xmax, ymin, ymax, zmin, zmax");
 }
 
+const char* wall_throat_radius_name(WallThroatRadius w) {
+  return w == WallThroatRadius::inscribed ? "inscribed" : "ms_p";
+}
+
 std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -108,6 +112,10 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   if (law == "laplace_young") s.bridge_law = BridgeLaw::laplace_young;
   else if (law == "toroidal") s.bridge_law = BridgeLaw::toroidal;
   else d.fail("bridge_law", "'" + law + "'", "'laplace_young' or 'toroidal'");
+  const std::string wall = d.get<std::string>("wall_throat_radius", wall_throat_radius_name(s.wall_throat_radius));
+  if (wall == "ms_p") s.wall_throat_radius = WallThroatRadius::ms_p;
+  else if (wall == "inscribed") s.wall_throat_radius = WallThroatRadius::inscribed;
+  else d.fail("wall_throat_radius", "'" + wall + "'", "'ms_p' or 'inscribed'");
   s.laser_points = static_cast<int>(get_int(d, "laser_points", s.laser_points, 1));
   s.laser_lines = static_cast<int>(get_int(d, "laser_lines", s.laser_lines, 1));
   s.permeability = d.get<bool>("permeability", s.permeability);
@@ -179,6 +187,8 @@ void validate(const SimulationSettings& s) {
       bad("materials." + name + ".bond_strength", fmt(s.materials[k].bond_strength_Pa),
           "a finite strength > 0 Pa");
   }
+  if (s.wall_throat_radius != WallThroatRadius::ms_p && s.wall_throat_radius != WallThroatRadius::inscribed)
+    bad("wall_throat_radius", std::to_string(static_cast<int>(s.wall_throat_radius)), "ms_p or inscribed");
   if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
   if (s.laser_lines < 1) bad("laser_lines", std::to_string(s.laser_lines), "≥ 1");
   if (!(s.section_pixel_m > 0.0)) bad("section_pixel", fmt(s.section_pixel_m), "> 0 m");
@@ -208,6 +218,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";
   o << "bridges = " << (s.bridges ? "true" : "false") << "\n";
   o << "bridge_law = \"" << (s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young") << "\"\n";
+  o << "wall_throat_radius = \"" << wall_throat_radius_name(s.wall_throat_radius) << "\"\n";
   o << "laser_points = " << s.laser_points << "\n";
   o << "laser_lines = " << s.laser_lines << "\n";
   o << "permeability = " << (s.permeability ? "true" : "false") << "\n";

@@ -4,7 +4,7 @@
 //
 // Stages: validate → triangulate → classify cells into pores → pore geometry (volume, body
 // radius, centre, force factors) → wall-cap corrections → throats (area, normal, inscribed
-// and MS-P entry radii) → CSR adjacency.
+// and MS-P entry radii; wall throats: MS-P or inscribed, wall_throat_radius) → CSR adjacency.
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -331,6 +331,8 @@ void validate_input(const std::vector<Vec3>& positions, const std::vector<double
     fail("", where + ": fictitious_radius_factor", std::to_string(s.fictitious_radius_factor), ">= 10");
   if (!(s.wall_circle_factor >= 10.0))
     fail("", where + ": wall_circle_factor", std::to_string(s.wall_circle_factor), ">= 10");
+  if (s.wall_throat_radius != WallThroatRadius::ms_p && s.wall_throat_radius != WallThroatRadius::inscribed)
+    fail("", where + ": wall_throat_radius", std::to_string(static_cast<int>(s.wall_throat_radius)), "ms_p or inscribed");
   for (std::size_t i = 0; i < radii.size(); ++i) {
     if (!(radii[i] > 0.0) || !std::isfinite(radii[i]))
       fail("", where + ": particle " + std::to_string(i), "radius " + std::to_string(radii[i]), "finite radius > 0");
@@ -511,8 +513,11 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     if (with_radii) {
       const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
                                                      settings.msp_rel_tolerance, settings.msp_max_iterations);
+      const auto& v = net.throat_vertex[t];
+      const bool wall = is_face_vertex(v[0]) || is_face_vertex(v[1]) || is_face_vertex(v[2]);
       net.throat_radius[t] = radii_t.inscribed;
-      net.throat_entry_radius[t] = radii_t.entry;
+      net.throat_entry_radius[t] =
+          wall && settings.wall_throat_radius == WallThroatRadius::inscribed ? radii_t.inscribed : radii_t.entry;
     }
     if (settings.compute_force_factors) {
       const double lsum = fg.line[0] + fg.line[1] + fg.line[2];

@@ -101,6 +101,25 @@ TEST(SimulationSettings, NonPositiveStiffnessIsAnError) {
             std::string::npos);
 }
 
+TEST(SimulationSettings, WallThroatRadiusDefaultsToMspAndReadsInscribed) {
+  EXPECT_EQ(parse("").wall_throat_radius, drilos::core::WallThroatRadius::ms_p);
+  EXPECT_EQ(parse("[drainage]\nwall_throat_radius = \"inscribed\"\n").wall_throat_radius,
+            drilos::core::WallThroatRadius::inscribed);
+  EXPECT_EQ(parse("[drainage]\nwall_throat_radius = \"ms_p\"\n").wall_throat_radius,
+            drilos::core::WallThroatRadius::ms_p);
+  const std::string e = error_of("[drainage]\nwall_throat_radius = \"msp\"\n");
+  EXPECT_NE(e.find("drainage.wall_throat_radius"), std::string::npos) << e;
+  EXPECT_NE(e.find("'msp'"), std::string::npos) << e;
+  SimulationSettings bad;
+  bad.wall_throat_radius = static_cast<drilos::core::WallThroatRadius>(9);
+  try {
+    drilos::core::validate(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const drilos::Error& err) {
+    EXPECT_NE(std::string(err.what()).find("wall_throat_radius"), std::string::npos) << err.what();
+  }
+}
+
 TEST(SimulationSettings, TomlTextRoundTrips) {
   SimulationSettings s;
   s.drainage.pc_steps = {10.0, 20.5, 40.0};
@@ -109,11 +128,13 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   s.materials[1].young_Pa = 2.2e7;
   s.materials[0].cohesion_Pa = 400.0;
   s.frames = {1, 2};
+  s.wall_throat_radius = drilos::core::WallThroatRadius::inscribed;
   const std::string text = drilos::core::settings_toml(s);
   const SimulationSettings back = parse(text);
   EXPECT_EQ(drilos::core::settings_toml(back), text);
   EXPECT_EQ(back.drainage.pc_steps, s.drainage.pc_steps);
   EXPECT_EQ(back.equilibrium_max_steps, 1234);
+  EXPECT_EQ(back.wall_throat_radius, drilos::core::WallThroatRadius::inscribed);
   ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
   EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
 }

@@ -68,6 +68,10 @@ struct SimulationSettings {
   bool rigid = false;          // particles fixed: invasion only
   bool settle = true;          // equilibrate under gravity at pc = 0 before the first step (h0 after it)
   bool retriangulate = true;   // rebuild the pore network after each equilibration
+  // Entry radius of the throats with a box-face vertex, for every network build of the run
+  // (PoreNetworkSettings::wall_throat_radius): ms_p (exact for a flat wall) or inscribed
+  // (YADE's choice; for comparisons with YADE). TOML [drainage] wall_throat_radius.
+  WallThroatRadius wall_throat_radius = WallThroatRadius::ms_p;
   // Pendular bridges at contacts whose surrounding pores have all drained (PHYSICS §5)
   bool bridges = true;
   BridgeLaw bridge_law = BridgeLaw::laplace_young;

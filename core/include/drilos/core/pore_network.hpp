@@ -35,7 +35,22 @@ constexpr bool is_face_vertex(std::int32_t id) { return id < 0; }
 constexpr std::int32_t face_of_vertex(std::int32_t id) { return -1 - id; }
 constexpr std::uint8_t face_bit(std::int32_t face) { return static_cast<std::uint8_t>(1u << face); }
 
+// Entry radius of a wall throat (a throat with a box-face vertex).
+enum class WallThroatRadius : std::uint8_t {
+  // MS-P with the wall as a flat, perfectly wetted solid (contact angle 0), like the
+  // throats between three spheres. Matches the exact MS-P meniscus of a sphere pair on a
+  // plane to 1e-6 (tests WallThroatEntryRadius.*).
+  ms_p,
+  // The throat's inscribed circle (throat_radius), as YADE's
+  // TwoPhaseFlowEngine::computeEffPoreThroatRadius does for facets with a fictitious
+  // vertex: larger than the MS-P radius (R/4 against 0.1435 R for two touching equal spheres
+  // on a plane), so air enters along the walls at lower pc. For comparisons with YADE.
+  inscribed,
+};
+
 struct PoreNetworkSettings {
+  // Entry radius of the throats with a box-face vertex (throat_entry_radius).
+  WallThroatRadius wall_throat_radius = WallThroatRadius::ms_p;
   // Radius of each box-closing fictitious sphere / largest box side [-] (YADE: 5e4). Used
   // for the triangulation's combinatorics only; geometry uses the exact wall planes.
   double fictitious_radius_factor = 5.0e4;
@@ -77,7 +92,8 @@ struct PoreNetwork {
   std::vector<std::array<std::int32_t, 2>> throat_pores;   // the two pores
   std::vector<std::array<std::int32_t, 3>> throat_vertex;  // particle index or face_vertex_id()
   std::vector<double> throat_radius;        // [m] inscribed (Apollonius) circle; 0 if closed
-  std::vector<double> throat_entry_radius;  // [m] MS-P meniscus radius, θ = 0; 0 if closed
+  std::vector<double> throat_entry_radius;  // [m] MS-P meniscus radius, θ = 0; 0 if closed (wall
+                                            // throats: see PoreNetworkSettings::wall_throat_radius)
   bool has_throat_radii = true;             // false: built with compute_throat_radii = false (NaN radii)
   std::vector<double> throat_area;          // [m²] void area of the facet (≥ 0)
   std::vector<Vec3> throat_normal;          // unit normal, from throat_pores[0] to [1]
