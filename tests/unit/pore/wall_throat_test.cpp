@@ -15,6 +15,7 @@
 
 #include <Eigen/Dense>
 
+#include "../../support/random_packing.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/core/pore_network.hpp"
 
@@ -212,6 +213,34 @@ TEST(WallThroatEntryRadius, ThreeSphereMspConvergesToTheFlatWallMeniscusAsTheThi
     previous_error = error;
   }
   EXPECT_LT(previous_error, 1e-4);
+}
+
+// On a random packing the setting touches exactly the throats with a face vertex: their
+// entry radius becomes the inscribed radius, every other radius stays bit for bit, and the
+// wall throats' MS-P radii lie below their inscribed ones (so "inscribed" opens the walls).
+TEST(WallThroatEntryRadius, InscribedSettingChangesOnlyTheWallThroats) {
+  const auto pk = drilos::test::rsa_packing(300, 40e-6, 120e-6, 0.30, 11, 1);
+  PoreNetworkSettings yade;
+  yade.wall_throat_radius = WallThroatRadius::inscribed;
+  const PoreNetwork a = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
+  const PoreNetwork b = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi, yade);
+  ASSERT_EQ(a.n_throats(), b.n_throats());
+  EXPECT_EQ(a.throat_radius, b.throat_radius);
+  EXPECT_EQ(a.pore_radius, b.pore_radius);
+  int n_wall = 0, n_below = 0;
+  for (std::int32_t t = 0; t < a.n_throats(); ++t) {
+    const auto& v = a.throat_vertex[t];
+    if (is_face_vertex(v[0]) || is_face_vertex(v[1]) || is_face_vertex(v[2])) {
+      ++n_wall;
+      EXPECT_EQ(b.throat_entry_radius[t], a.throat_radius[t]);
+      EXPECT_LE(a.throat_entry_radius[t], a.throat_radius[t]);
+      n_below += a.throat_entry_radius[t] < a.throat_radius[t];
+    } else {
+      EXPECT_EQ(b.throat_entry_radius[t], a.throat_entry_radius[t]);
+    }
+  }
+  EXPECT_GT(n_wall, 100);
+  EXPECT_GT(n_below, n_wall / 2);  // (the others are wide open: there MS-P gives the inscribed radius too)
 }
 
 TEST(WallThroatEntryRadius, UnknownSettingIsRejected) {
