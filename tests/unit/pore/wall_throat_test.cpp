@@ -180,9 +180,10 @@ TEST(WallThroatEntryRadius, MspSettingMatchesTheExactFlatWallMeniscusAndInscribe
   }
 }
 
-// A second, independent route to the same limit: the three-sphere MS-P with the wall as a
-// third sphere of growing radius Rw (placed tangent to both spheres' lowest points) converges
-// to the exact flat-wall radius at first order in 1/Rw.
+// A second route to the same limit: the three-sphere MS-P of pore_geometry (checked against
+// Princen's 11.32 γ/R elsewhere) with the wall replaced by a third sphere of growing radius
+// Rw tangent to both spheres from below converges to the exact flat-wall radius of the
+// construction above, at first order in 1/Rw.
 TEST(WallThroatEntryRadius, ThreeSphereMspConvergesToTheFlatWallMeniscusAsTheThirdSphereGrows) {
   const SpherePairOnPlane g{50e-6, 30e-6};
   const double exact = exact_entry_radius(g);
