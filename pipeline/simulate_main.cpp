@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
   std::optional<double> young, bond, coat_young, coat_bond, gamma, pc_first, pc_last, pc_step,
       tolerance, max_force_ratio, fluid_update;
   std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
-  std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain;
+  std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain, wall_throat;
   bool rigid = false, resume = false, no_bridges = false, no_retri = false, no_perm = false,
        no_tort = false, no_section = false, quiet = false;
   app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
@@ -67,6 +67,8 @@ int run(int argc, char** argv) {
   app.add_option("--water-faces,--water-face", water_face, "water reservoir faces, comma-separated (zmin)");
   app.add_option("--lateral", lateral, "side boundaries: fixed (rigid walls) or membrane (unconfined) (fixed)");
   app.add_option("--strain", strain, "strain observable: surface (whole top face) or laser (surface)");
+  app.add_option("--wall-throat-radius", wall_throat,
+                 "entry radius of throats on a box face: ms_p (exact for a flat wall) or inscribed (YADE) (ms_p)");
   app.add_option("--tolerance", tolerance, "unbalanced-force ratio of equilibrium (0.01)");
   app.add_option("--max-steps", max_steps, "DEM step cap per pressure step (100000)");
   app.add_option("--min-steps", min_steps, "DEM steps always taken per pressure step (0)");
@@ -134,6 +136,11 @@ int run(int argc, char** argv) {
     else if (*lateral == "membrane") s.lateral = LateralBoundary::kMembrane;
     else fail("command line", "--lateral", "'" + *lateral + "'", "fixed or membrane");
   }
+  if (wall_throat) {
+    if (*wall_throat == "ms_p") s.wall_throat_radius = WallThroatRadius::ms_p;
+    else if (*wall_throat == "inscribed") s.wall_throat_radius = WallThroatRadius::inscribed;
+    else fail("command line", "--wall-throat-radius", "'" + *wall_throat + "'", "ms_p or inscribed");
+  }
   if (strain) {
     if (*strain == "surface") s.strain = StrainObservable::kSurface;
     else if (*strain == "laser") s.strain = StrainObservable::kLaser;
@@ -193,15 +200,15 @@ int run(int argc, char** argv) {
   }
   // Macro parameters of the finished curve (seed §2.6): the two-segment fit, also in macro.toml
   if (r.completed && r.steps.size() >= 6) {
-    std::vector<double> pc, strain;
+    std::vector<double> curve_pc, curve_strain;
     for (const StepRecord& st : r.steps) {
-      pc.push_back(st.pc);
-      strain.push_back(st.strain);
+      curve_pc.push_back(st.pc);
+      curve_strain.push_back(st.strain);
     }
     drilos::calib::TwoSegmentSettings fs;
     fs.min_points_per_segment = 3;
     fs.source = out_dir + "/curve.csv";
-    const auto fit = drilos::calib::fit_two_segment(pc, strain, fs);
+    const auto fit = drilos::calib::fit_two_segment(curve_pc, curve_strain, fs);
     std::int64_t cracks = 0;
     for (auto n : r.steps.back().cracks_cum) cracks += n;
     char text[512];

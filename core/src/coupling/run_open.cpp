@@ -88,6 +88,7 @@ void open_run(Context& c) {
   Vec3 lo, hi;
   network_box(c, lo, hi);
   PoreNetworkSettings ps;
+  ps.wall_throat_radius = c.s.wall_throat_radius;
   c.net = build_pore_network(c.positions(), packing.radius, lo, hi, ps);
   c.t_network_first = seconds_since(t0);
   if (resumed) {

@@ -68,6 +68,10 @@ std::uint8_t read_faces(const ConfigTable& t, const std::string& list_key, const
   return mask;
 }
 
+const char* wall_throat_radius_name(WallThroatRadius w) {
+  return w == WallThroatRadius::inscribed ? "inscribed" : "ms_p";
+}
+
 std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -105,8 +109,11 @@ std::uint8_t face_mask_from_names(const std::string& names, const std::string& w
 
 std::string face_mask_names(std::uint8_t mask) {
   std::string out;
-  for (std::int32_t f = 0; f < 6; ++f)
-    if (mask & face_bit(f)) out += (out.empty() ? "" : ",") + std::string(kFaceNames[f]);
+  for (std::int32_t f = 0; f < 6; ++f) {
+    if (!(mask & face_bit(f))) continue;
+    if (!out.empty()) out.push_back(',');
+    out.append(kFaceNames[f]);
+  }
   return out;
 }
 
@@ -162,6 +169,10 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   if (law == "laplace_young") s.bridge_law = BridgeLaw::laplace_young;
   else if (law == "toroidal") s.bridge_law = BridgeLaw::toroidal;
   else d.fail("bridge_law", "'" + law + "'", "'laplace_young' or 'toroidal'");
+  const std::string wall = d.get<std::string>("wall_throat_radius", wall_throat_radius_name(s.wall_throat_radius));
+  if (wall == "ms_p") s.wall_throat_radius = WallThroatRadius::ms_p;
+  else if (wall == "inscribed") s.wall_throat_radius = WallThroatRadius::inscribed;
+  else d.fail("wall_throat_radius", "'" + wall + "'", "'ms_p' or 'inscribed'");
   s.laser_points = static_cast<int>(get_int(d, "laser_points", s.laser_points, 1));
   s.laser_lines = static_cast<int>(get_int(d, "laser_lines", s.laser_lines, 1));
   s.permeability = d.get<bool>("permeability", s.permeability);
@@ -233,6 +244,8 @@ void validate(const SimulationSettings& s) {
       bad("materials." + name + ".bond_strength", fmt(s.materials[k].bond_strength_Pa),
           "a finite strength > 0 Pa");
   }
+  if (s.wall_throat_radius != WallThroatRadius::ms_p && s.wall_throat_radius != WallThroatRadius::inscribed)
+    bad("wall_throat_radius", std::to_string(static_cast<int>(s.wall_throat_radius)), "ms_p or inscribed");
   if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
   if (s.laser_lines < 1) bad("laser_lines", std::to_string(s.laser_lines), "≥ 1");
   if (s.surface_grid < 1) bad("surface_grid", std::to_string(s.surface_grid), "≥ 1");
@@ -252,13 +265,13 @@ std::string settings_toml(const SimulationSettings& s) {
     o << (k ? ", " : "") << fmt(s.drainage.pc_steps[k]);
   o << "]\n";
   const auto face_list = [](std::uint8_t mask) {
-    std::string names = face_mask_names(mask), out = "[";
-    for (std::size_t a = 0, k = 0; a <= names.size(); ++k) {
-      const std::size_t b = std::min(names.find(',', a), names.size());
-      out += (k ? ", \"" : "\"") + names.substr(a, b - a) + "\"";
-      a = b + 1;
+    std::string out = "[";
+    for (std::int32_t f = 0; f < 6; ++f) {
+      if (!(mask & face_bit(f))) continue;
+      if (out.size() > 1) out.append(", ");
+      out.append("\"").append(kFaceNames[f]).append("\"");
     }
-    return out + "]";
+    return out.append("]");
   };
   o << "air_faces = " << face_list(s.drainage.air_faces) << "\n";
   o << "water_faces = " << face_list(s.drainage.water_faces) << "\n";
@@ -278,6 +291,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";
   o << "bridges = " << (s.bridges ? "true" : "false") << "\n";
   o << "bridge_law = \"" << (s.bridge_law == BridgeLaw::toroidal ? "toroidal" : "laplace_young") << "\"\n";
+  o << "wall_throat_radius = \"" << wall_throat_radius_name(s.wall_throat_radius) << "\"\n";
   o << "laser_points = " << s.laser_points << "\n";
   o << "laser_lines = " << s.laser_lines << "\n";
   o << "permeability = " << (s.permeability ? "true" : "false") << "\n";

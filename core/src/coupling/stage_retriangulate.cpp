@@ -50,6 +50,7 @@ void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
   Vec3 lo, hi;
   network_box(c, lo, hi);
   PoreNetworkSettings ps;
+  ps.wall_throat_radius = c.s.wall_throat_radius;
   ps.compute_throat_radii = !forces_only;
   PoreNetwork next = build_pore_network(c.positions(), c.packing.radius, lo, hi, ps);
   r.t_triangulation += seconds_since(t0);

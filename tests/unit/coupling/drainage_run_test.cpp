@@ -141,6 +141,21 @@ TEST_F(RigidDrainage, IsDeterministic) {
 
 // No air–water interface exists before the first invasion: the first step with drained
 // pores is the first with a positive meniscus-driven net force or bridges.
+// The wall-throat setting reaches the run's networks: YADE's inscribed radius on the box-face
+// throats (larger than the exact flat-wall MS-P radius) lets air in along the walls earlier.
+TEST_F(RigidDrainage, InscribedWallThroatsDrainAtLeastAsEarly) {
+  SimulationSettings s = *settings_;
+  s.wall_throat_radius = WallThroatRadius::inscribed;
+  const RunResult yade_like = run_drainage(*packing_, s);
+  ASSERT_EQ(yade_like.steps.size(), result_->steps.size());
+  double most = 0.0;
+  for (std::size_t k = 0; k < result_->steps.size(); ++k) {
+    EXPECT_LE(yade_like.steps[k].saturation, result_->steps[k].saturation + 1e-12) << "pc " << result_->steps[k].pc;
+    most = std::max(most, result_->steps[k].saturation - yade_like.steps[k].saturation);
+  }
+  EXPECT_GT(most, 0.01);
+}
+
 TEST_F(RigidDrainage, BridgesOnlyAfterDrainage) {
   for (const auto& r : result_->steps)
     if (r.saturation > 0.999999) {
