@@ -11,28 +11,30 @@ set -eu
 cd "$(dirname "$0")/.."
 out="${1:-out/study-boundaries}"
 [ $# -gt 0 ] && shift
-bin=build/release/pipeline
+bin="${DRILOS_BIN:-build/release/pipeline}"
 mkdir -p "$out"
 [ -f "$out/packing.h5" ] || "$bin/drilos-pack" --preset demo --out "$out"
 sides="zmax,xmin,xmax,ymin,ymax"
-run() {  # name air-faces lateral bridges-flag
-  name=$1 air=$2 lateral=$3 bridges=$4
+run() {  # name air-faces lateral [more drilos-simulate options...]
+  name=$1 air=$2 lateral=$3
+  shift 3
   dir="$out/$name"
-  if [ ! -f "$dir/macro.toml" ]; then
-    # shellcheck disable=SC2086
-    "$bin/drilos-simulate" "$out/packing.h5" --young 6.7e6 --bond-strength 870 \
-      --pc-first 250 --pc-last 10000 --pc-step 250 --max-steps 5000 \
-      --no-permeability --no-tortuosity --no-section --quiet \
-      --air-faces "$air" --lateral "$lateral" $bridges --out "$dir" "$@"
-  fi
+  [ -f "$dir/macro.toml" ] && return 0
+  "$bin/drilos-simulate" "$out/packing.h5" --young 6.7e6 --bond-strength 870 \
+    --pc-first 250 --pc-last 10000 --pc-step 250 --max-steps 5000 \
+    --no-permeability --no-tortuosity --no-section --quiet \
+    --air-faces "$air" --lateral "$lateral" --out "$dir" "$@"
 }
 for b in bridges no-bridges; do
-  flag=""
-  [ "$b" = no-bridges ] && flag="--no-bridges"
-  run "i-oedometer-top-$b" zmax fixed "$flag" "$@"
-  run "ii-oedometer-sides-$b" "$sides" fixed "$flag" "$@"
-  run "iii-membrane-top-$b" zmax membrane "$flag" "$@"
-  run "iv-membrane-sides-$b" "$sides" membrane "$flag" "$@"
+  if [ "$b" = bridges ]; then
+    set -- "$@"
+  else
+    set -- "$@" --no-bridges
+  fi
+  run "i-oedometer-top-$b" zmax fixed "$@"
+  run "ii-oedometer-sides-$b" "$sides" fixed "$@"
+  run "iii-membrane-top-$b" zmax membrane "$@"
+  run "iv-membrane-sides-$b" "$sides" membrane "$@"
 done
 printf '%-32s %12s %12s %10s %9s %8s %7s\n' case "a [1/Pa]" "b [1/Pa]" "c [-]" "x* [Pa]" "Sw end" cracks
 for m in "$out"/*/macro.toml; do

@@ -11,6 +11,7 @@
 // paper's scheme.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "run_context.hpp"
 
@@ -26,6 +27,18 @@ double max_relative_displacement(const std::vector<Vec3>& pos, const std::vector
   return std::sqrt(worst);
 }
 
+// DEM steps within which no grain, at its current speed, moves more than the update
+// displacement (fluid_update_displacement × its radius) [-], at least 1.
+std::int64_t steps_to_update(const Context& c) {
+  double rate = 0.0;  // largest |v| / R [s⁻¹]
+  for (std::size_t i = 0; i < c.state.velocity.size(); ++i)
+    rate = std::max(rate, c.state.velocity[i].squaredNorm() / (c.packing.radius[i] * c.packing.radius[i]));
+  rate = std::sqrt(rate);
+  const double steps = c.s.fluid_update_displacement / (rate * c.state.dt_s);
+  if (!(steps < 1e12)) return std::numeric_limits<std::int64_t>::max();
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
+}
+
 }  // namespace
 
 void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
@@ -36,18 +49,25 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
   const bool follow = follow_fluid && s.retriangulate && s.fluid_update_displacement > 0.0;
   std::vector<Vec3> anchor;
   if (follow) anchor = c.state.position;
-  std::int64_t done = 0;
+  std::int64_t done = 0, next_check = std::min(s.equilibrium_check_interval, s.equilibrium_max_steps);
   bool converged = false;
   double ratio = 0.0, max_ratio = 0.0;
   while (done < s.equilibrium_max_steps) {
-    const std::int64_t n = std::min(s.equilibrium_check_interval, s.equilibrium_max_steps - done);
+    // DEM steps to the next check; fewer when a grain is fast enough to move more than the
+    // update displacement before it (a grain knocked loose would otherwise fly on under a
+    // force that no longer belongs to its position)
+    std::int64_t n = next_check - done;
+    if (follow) n = std::min(n, steps_to_update(c));
     steps(c.model, c.state, n);
     done += n;
-    c.speeds.add(c.state.velocity);
-    const bool checked = done >= s.equilibrium_min_steps;
-    if (checked) {
-      ratio = unbalanced_force_ratio(c.model, c.state);
-      max_ratio = max_unbalanced_force_ratio(c.model, c.state);
+    const bool at_check = done == next_check;
+    if (at_check) {
+      next_check = std::min(done + s.equilibrium_check_interval, s.equilibrium_max_steps);
+      c.speeds.add(c.state.velocity);
+      if (done >= s.equilibrium_min_steps) {
+        ratio = unbalanced_force_ratio(c.model, c.state);
+        max_ratio = max_unbalanced_force_ratio(c.model, c.state);
+      }
     }
     // Forces follow the grains: rebuild (forces only), transfer, re-evaluate, go on
     if (follow && done < s.equilibrium_max_steps &&
@@ -58,7 +78,8 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
       anchor = c.state.position;
       continue;
     }
-    if (checked && ratio < s.equilibrium_tolerance && max_ratio < s.equilibrium_max_force_ratio) {
+    if (at_check && done >= s.equilibrium_min_steps && ratio < s.equilibrium_tolerance &&
+        max_ratio < s.equilibrium_max_force_ratio) {
       converged = true;
       break;
     }

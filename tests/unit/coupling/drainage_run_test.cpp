@@ -502,3 +502,33 @@ TEST(RunDrainage, NoReservoirFaceIsAnError) {
 }
 
 }  // namespace
+
+// The soft end of the range finding's limits (particles 1e5 Pa, bonds 10 Pa): large strains
+// and most bonds broken, and still every pressure step to 10 kPa, finite and in the box.
+TEST(SoftEnd, SoftestParticlesAndWeakestBondsRunToTheLastStep) {
+  const Packing p = small_packing();
+  SimulationSettings s = coupled_settings();
+  s.drainage.pc_steps = DrainageSettings::default_pc_steps(1000.0, 10000.0, 1000.0);
+  s.materials[kMatrix].young_Pa = 1e5;
+  s.materials[kMatrix].bond_strength_Pa = 10.0;
+  s.equilibrium_max_steps = 2000;
+  s.lateral = LateralBoundary::kMembrane;
+  const RunResult r = run_drainage(p, s);
+  ASSERT_TRUE(r.completed);
+  ASSERT_EQ(r.steps.size(), s.drainage.pc_steps.size());
+  double strain_max = 0.0;
+  for (const auto& st : r.steps) {
+    EXPECT_TRUE(std::isfinite(st.strain)) << "pc " << st.pc;
+    EXPECT_TRUE(std::isfinite(st.saturation)) << "pc " << st.pc;
+    strain_max = std::max(strain_max, st.strain);
+  }
+  EXPECT_GT(strain_max, 0.01);  // a soft sample: percent strains
+  std::int64_t cracks = 0;
+  for (auto n : r.steps.back().cracks_cum) cracks += n;
+  EXPECT_GT(cracks, static_cast<std::int64_t>(p.bonds.size()) / 4) << "of " << p.bonds.size() << " bonds";
+  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_TRUE(r.final_position[i].allFinite()) << i;
+    EXPECT_LT(r.final_position[i].z(), p.box_hi.z() + 2 * r_max) << "particle " << i;
+  }
+}
