@@ -46,7 +46,7 @@ function(drilos_add_test)
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main drilos_warnings)
   target_compile_definitions(${T_NAME} PRIVATE
     DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DRILOS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    DRILOS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()

@@ -5,7 +5,7 @@ function(drilos_add_bench)
   add_executable(${B_NAME} ${B_SOURCES})
   target_link_libraries(${B_NAME} PRIVATE ${B_LIBS} drilos_warnings)
   target_compile_definitions(${B_NAME} PRIVATE
-    DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRILOS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    DRILOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRILOS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 endfunction()
 drilos_add_bench(NAME bench_coupled SOURCES bench_coupled.cpp LIBS drilos::core)
 drilos_add_bench(NAME bench_dem SOURCES bench_dem.cpp LIBS drilos::core)

@@ -54,8 +54,8 @@ int main() {
     std::printf("experiment processing: %zu samples in %.3f s (%.1f ms per sample, CSV reading included)\n",
                 entries.size(), s, 1e3 * s / static_cast<double>(entries.size()));
   }
-  // Forest on the shared reference sweep (paper settings)
-  const auto data = drilos::ml::read_csv(std::string(DRILOS_SHARED_DIR) + "/data/rf/dem_n250_train.csv",
+  // Forest on the reference sweep (tests/data/rf) (paper settings)
+  const auto data = drilos::ml::read_csv(std::string(DRILOS_TEST_DATA_DIR) + "/rf/dem_n250_train.csv",
                                          {"x1", "x2"}, {"y_a", "y_b", "y_c"});
   auto t = Clock::now();
   auto forest = std::make_shared<const drilos::ml::Forest>(

@@ -1,7 +1,7 @@
-// Random-forest benchmark against the scikit-learn figures of shared/data/rf/README.md:
+// Random-forest benchmark against the scikit-learn figures of tests/data/rf/README.md:
 // fit time on 1 and 2 threads (both multi-output modes), batched prediction rate,
-// single-point latency and rate, test R², for n = 250, 2500 (shared CSVs) and n = 25 000
-// generated from the same recipe (power laws fitted to the shared n = 2500 data, with the
+// single-point latency and rate, test R², for n = 250, 2500 (reference CSVs) and n = 25 000
+// generated from the same recipe (power laws fitted to the reference n = 2500 data, with the
 // fitted multiplicative log-normal noise, seeded).
 //
 //   build/release/tests/bench/bench_forest [--quick] [--no-large]
@@ -218,14 +218,14 @@ int main(int argc, char** argv) {
   std::printf("bench_forest: %d OpenMP threads available%s\n", omp_get_max_threads(), quick ? " (quick)" : "");
   for (int n : {250, 2500}) {
     const std::string base = "dem_n" + std::to_string(n);
-    const Dataset train = read_csv(fixtures::shared_rf(base + "_train.csv"), kIn, kOut);
-    const Dataset test = read_csv(fixtures::shared_rf(base + "_test.csv"), kIn, kOut);
+    const Dataset train = read_csv(fixtures::reference_rf(base + "_train.csv"), kIn, kOut);
+    const Dataset test = read_csv(fixtures::reference_rf(base + "_test.csv"), kIn, kOut);
     run_case("n=" + std::to_string(n), n, train, test, quick);
   }
   if (!large) return 0;
-  // n = 25 000 from the recipe fitted to all 2500 shared samples
-  const Dataset all = concat(read_csv(fixtures::shared_rf("dem_n2500_train.csv"), kIn, kOut),
-                             read_csv(fixtures::shared_rf("dem_n2500_test.csv"), kIn, kOut));
+  // n = 25 000 from the recipe fitted to all 2500 reference samples
+  const Dataset all = concat(read_csv(fixtures::reference_rf("dem_n2500_train.csv"), kIn, kOut),
+                             read_csv(fixtures::reference_rf("dem_n2500_test.csv"), kIn, kOut));
   const PowerLaw pl = fit_power_laws(all);
   std::printf("\nrecipe fitted to the n=2500 data: y = exp(c0) x1^c1 x2^c2 * exp(s N(0,1))\n");
   for (int o = 0; o < 3; ++o)

@@ -1,5 +1,5 @@
-// Inversion of a real random forest (drilos::ml) trained on the shared reference sweep
-// ../shared/data/rf/dem_n250_train.csv (x1 = stiffness 6e6..9e6 Pa, x2 = bond strength
+// Inversion of a real random forest (drilos::ml) trained on the reference sweep
+// tests/data/rf/dem_n250_train.csv (x1 = stiffness 6e6..9e6 Pa, x2 = bond strength
 // 400..1000 Pa -> y_a, y_b, y_c), with the paper's settings (200 trees, depth 50, seed 2).
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@ namespace {
 // One forest per output (the paper's MultiOutputRegressor), trained once for all tests.
 std::shared_ptr<const drilos::ml::Forest> reference_forest() {
   static std::shared_ptr<const drilos::ml::Forest> forest = [] {
-    const auto data = drilos::ml::read_csv(std::string(DRILOS_SHARED_DIR) + "/data/rf/dem_n250_train.csv",
+    const auto data = drilos::ml::read_csv(std::string(DRILOS_TEST_DATA_DIR) + "/rf/dem_n250_train.csv",
                                            {"x1", "x2"}, {"y_a", "y_b", "y_c"});
     drilos::ml::ForestSettings s;  // 200 trees, depth 50, seed 2, per output
     return std::make_shared<const drilos::ml::Forest>(

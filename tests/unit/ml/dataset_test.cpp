@@ -42,8 +42,8 @@ TEST(Dataset, CsvColumnsArePickedByNameInTheRequestedOrder) {
   std::filesystem::remove(path);
 }
 
-TEST(Dataset, SharedReferenceCsvReadsAllRows) {
-  const Dataset d = read_csv(fixtures::shared_rf("dem_n250_train.csv"), {"x1", "x2"}, {"y_a", "y_b", "y_c"});
+TEST(Dataset, ReferenceCsvReadsAllRows) {
+  const Dataset d = read_csv(fixtures::reference_rf("dem_n250_train.csv"), {"x1", "x2"}, {"y_a", "y_b", "y_c"});
   EXPECT_EQ(d.n_samples(), 200);
   EXPECT_GE(d.X.col(0).minCoeff(), 6e6);
   EXPECT_LE(d.X.col(0).maxCoeff(), 9e6);

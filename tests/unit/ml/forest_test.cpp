@@ -1,4 +1,4 @@
-// Forests: importances, determinism across thread counts, spread, accuracy on the shared
+// Forests: importances, determinism across thread counts, spread, accuracy on the reference
 // reference data, rejection of bad settings and data.
 #include <gtest/gtest.h>
 
@@ -151,20 +151,20 @@ TEST(Forest, PredictionTableMatchesTreeDescentBitForBit) {
   }
 }
 
-// Reference: scikit-learn 1.2.1 on the same splits (shared/data/rf/README.md).
+// Reference: scikit-learn 1.2.1 on the same splits (tests/data/rf/README.md).
 struct Reference {
   const char* n;
   MultiOutput mode;
   double r2[3];
 };
 
-class SharedData : public ::testing::TestWithParam<Reference> {};
+class ReferenceData : public ::testing::TestWithParam<Reference> {};
 
-TEST_P(SharedData, TestR2WithinHundredthOfScikitLearnOrBetter) {
+TEST_P(ReferenceData, TestR2WithinHundredthOfScikitLearnOrBetter) {
   const Reference ref = GetParam();
   const std::vector<std::string> in{"x1", "x2"}, out{"y_a", "y_b", "y_c"};
-  const Dataset train = read_csv(fixtures::shared_rf(std::string("dem_n") + ref.n + "_train.csv"), in, out);
-  const Dataset test = read_csv(fixtures::shared_rf(std::string("dem_n") + ref.n + "_test.csv"), in, out);
+  const Dataset train = read_csv(fixtures::reference_rf(std::string("dem_n") + ref.n + "_train.csv"), in, out);
+  const Dataset test = read_csv(fixtures::reference_rf(std::string("dem_n") + ref.n + "_test.csv"), in, out);
   const Forest f = Forest::fit(train.X, train.Y, {.n_trees = 200, .max_depth = 50, .seed = 2, .mode = ref.mode},
                                in, out);
   const Eigen::VectorXd r2 = r2_score(test.Y, f.predict(test.X));
@@ -176,7 +176,7 @@ TEST_P(SharedData, TestR2WithinHundredthOfScikitLearnOrBetter) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Reference, SharedData,
+    Reference, ReferenceData,
     ::testing::Values(Reference{"250", MultiOutput::joint, {0.987, 0.983, 0.921}},
                       Reference{"250", MultiOutput::per_output, {0.989, 0.984, 0.922}},
                       Reference{"2500", MultiOutput::joint, {0.991, 0.990, 0.932}},
@@ -187,9 +187,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Paper-style importances on the n = 250 data: bond strength x2 dominates every output
 // (scikit-learn: 0.997, 0.996, 0.972 for a, b, c).
-TEST(Forest, BondStrengthDominatesImportanceOnSharedData) {
+TEST(Forest, BondStrengthDominatesImportanceOnReferenceData) {
   const std::vector<std::string> in{"x1", "x2"}, out{"y_a", "y_b", "y_c"};
-  const Dataset train = read_csv(fixtures::shared_rf("dem_n250_train.csv"), in, out);
+  const Dataset train = read_csv(fixtures::reference_rf("dem_n250_train.csv"), in, out);
   const Forest f = Forest::fit(train.X, train.Y, {}, in, out);
   const double sk[3] = {0.997, 0.996, 0.972};
   for (int o = 0; o < 3; ++o) EXPECT_NEAR(f.mdi_importance()(1, o), sk[o], 0.02) << out[o];

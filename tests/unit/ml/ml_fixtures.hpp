@@ -26,8 +26,10 @@ inline Dataset one_relevant_input(int n, double noise_sd, std::uint64_t seed) {
   return d;
 }
 
-inline std::string shared_rf(const std::string& file) {
-  return std::string(DRILOS_SHARED_DIR) + "/data/rf/" + file;
+// One of the reference CSVs in tests/data/rf (see its README.md for provenance and the
+// scikit-learn figures).
+inline std::string reference_rf(const std::string& file) {
+  return std::string(DRILOS_TEST_DATA_DIR) + "/rf/" + file;
 }
 
 }  // namespace drilos::ml::fixtures
