@@ -38,3 +38,5 @@ if(DRILOS_BUILD_TESTS OR DRILOS_BUILD_BENCH)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(DrilosInstall)

@@ -10,6 +10,6 @@ add_library(drilos_calib STATIC
   src/synthesis.cpp
   src/two_segment.cpp)
 add_library(drilos::calib ALIAS drilos_calib)
-target_include_directories(drilos_calib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(drilos_calib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(drilos_calib PUBLIC drilos::ml drilos::base
                                    PRIVATE NLopt::nlopt drilos_warnings)

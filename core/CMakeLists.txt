@@ -12,7 +12,7 @@ include(src/coupling/sources.cmake)
 
 add_library(drilos_core STATIC ${DRILOS_CORE_SOURCES})
 add_library(drilos::core ALIAS drilos_core)
-target_include_directories(drilos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(drilos_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(drilos_core
   PUBLIC drilos::base Eigen3::Eigen OpenMP::OpenMP_CXX

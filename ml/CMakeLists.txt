@@ -9,7 +9,7 @@ add_library(drilos_ml STATIC
   src/metrics.cpp
   src/train.cpp)
 add_library(drilos::ml ALIAS drilos_ml)
-target_include_directories(drilos_ml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(drilos_ml PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(drilos_ml PUBLIC drilos::base Eigen3::Eigen OpenMP::OpenMP_CXX
                                 PRIVATE drilos_warnings)
 # No fused multiply-add contraction: the same sums on every path and machine flag set.

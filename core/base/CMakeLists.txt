@@ -7,7 +7,7 @@ add_library(drilos_base STATIC
   src/toml_config.cpp)
 add_library(drilos::base ALIAS drilos_base)
 target_include_directories(drilos_base PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 target_link_libraries(drilos_base
   PUBLIC Eigen3::Eigen
   PRIVATE HDF5::HDF5 tomlplusplus::tomlplusplus drilos_warnings)
