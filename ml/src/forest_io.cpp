@@ -1,4 +1,4 @@
-// Forest files: HDF5, flat node arrays as stored in memory (layout in README.ml.md), so a
+// Forest files: HDF5, flat node arrays as stored in memory (layout in docs/formats.md §4.1), so a
 // reloaded forest predicts bit-identically.
 #include <cmath>
 
@@ -106,7 +106,7 @@ Forest Forest::load(const std::filesystem::path& path) {
                         groups.size() == static_cast<std::size_t>(n_groups) + 1 && groups.front() == 0 &&
                         groups.back() + 1 == static_cast<std::int64_t>(tb.size()) && tb.front() == 0 &&
                         tb.back() == static_cast<std::int64_t>(n);
-  if (!ok_sizes) fail(file, "trees/*", "inconsistent array sizes", "the layout of README.ml.md");
+  if (!ok_sizes) fail(file, "trees/*", "inconsistent array sizes", "the layout of docs/formats.md §4.1");
   for (const auto g : groups) forest.group_tree_begin_.push_back(static_cast<int>(g));
   forest.nodes_.resize(n);
   for (std::size_t t = 0; t + 1 < tb.size(); ++t) {

@@ -505,7 +505,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
   AtomicFile out(path);
   {
     auto f = h5::File::create(out.temp_path());
-    // The ml reader's layout (README.ml.md)
+    // The ml reader's layout (docs/formats.md §4.2)
     const std::size_t n_ok = run_index.size();
     if (n_ok > 0) {
       f.write("inputs", X.data(), {n_ok, p}, "Pa");

@@ -40,7 +40,7 @@ double cpu_now() {
 
 const std::vector<std::string> kIn{"x1", "x2"}, kOut{"y_a", "y_b", "y_c"};
 
-// scikit-learn 1.2.1, 1 thread, 2-core machine (README): fit [s] and test R²
+// scikit-learn 1.2.1, 1 thread, 2-core machine (tests/data/rf/README.md): fit [s], test R²
 struct SkRef {
   double fit_joint, fit_per;
   double r2_joint[3], r2_per[3];

@@ -17,9 +17,8 @@ scan() {
   hits=$(find "$root" \( -name .git -o -name 'build' -o -name 'build-*' -o -name out \) -prune -o \
     -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.in' -o -name '*.cmake' \
     -o -name 'CMakeLists.txt' -o -name 'CMakePresets.json' -o -name '*.sh' -o -name '*.toml' \
-    -o -path '*/.ci/*' \) -print | LC_ALL=C sort | while IFS= read -r f; do
-      grep -nE "$pattern" "$f" | sed "s|^\([0-9]*\):\(.*\)|error: ${f#"$root"/}:\1: found '\2', expected no path outside the repository (copy the data into tests/data)|" || true
-    done)
+    -o -path '*/.ci/*' \) -print0 | xargs -0 grep -nHE "$pattern" /dev/null |
+    sed "s|^$root/||; s|^\([^:]*\):\([0-9]*\):\(.*\)|error: \1:\2: found '\3', expected no path outside the repository (copy the data into tests/data)|" || true)
   if [ -n "$hits" ]; then
     printf '%s\n' "$hits" >&2
     return 1

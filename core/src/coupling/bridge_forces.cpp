@@ -1,6 +1,6 @@
-// Pendular bridges on the pore network (PHYSICS §5; Yuan & Chareyre 2021): a Delaunay edge
-// (i, j) whose incident pores have all drained carries a liquid bridge at the current
-// suction; within its rupture distance it pulls the two spheres together.
+// Pendular bridges on the pore network (docs/physics.md §5; Yuan & Chareyre 2021): a
+// Delaunay edge (i, j) whose incident pores have all drained carries a liquid bridge at the
+// current suction; within its rupture distance it pulls the two spheres together.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -1,6 +1,6 @@
 // Flow observables of the pore network: directional permeability of the water-filled
 // network (pore-network Stokes flow, Poiseuille throat conductances) and the geometric
-// tortuosity (shortest path through connected pores). PHYSICS §6, paper §2.7, §4.2.
+// tortuosity (shortest path through connected pores). docs/physics.md §6, paper §2.7, §4.2.
 //
 // Permeability: a pore network is a resistor network. Each throat t between pores i and j
 // carries q_t = g_t (p_i − p_j), g_t = π r_t⁴ / (8 μ L_t) (Hagen–Poiseuille, r_t the throat

@@ -1,5 +1,5 @@
 // Stage 2 of a step: contact forces (JCFpm cohesive-frictional law, Scholtès & Donzé
-// 2012; PHYSICS.md §2), wall contacts, external forces and gravity; and the fused step
+// 2012; docs/physics.md §2), wall contacts, external forces and gravity; and the fused step
 // loop of steps() that runs stages 2 and 3 in one OpenMP parallel region per Verlet list.
 //
 // Contact pass (blocks of kBlock particles in parallel): every listed pair (i, j) of the

@@ -38,7 +38,7 @@ inline constexpr std::uint8_t kJustBrokeShear = 16;
 inline int wall_axis(int w) { return w / 2; }
 inline double wall_inward(int w) { return (w % 2 == 0) ? 1.0 : -1.0; }
 
-// Normal stiffness of two spheres, kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) (PHYSICS.md §2).
+// Normal stiffness of two spheres, kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) (docs/physics.md §2).
 inline double pair_stiffness(double e1r1, double e2r2) {
   return (e1r1 + e2r2) > 0.0 ? 2.0 * e1r1 * e2r2 / (e1r1 + e2r2) : 0.0;
 }

@@ -250,7 +250,7 @@ State make_state(const Model& model, const Packing& packing) {
 }
 
 double weibull_strength_factor(Rng& rng, double shape) {
-  // σt,bond = σt · X / Γ(1 + 1/k), X ~ Weibull(k, 1): mean factor 1 (PHYSICS.md §2)
+  // σt,bond = σt · X / Γ(1 + 1/k), X ~ Weibull(k, 1): mean factor 1 (docs/physics.md §2)
   return rng.weibull(shape) / std::tgamma(1.0 + 1.0 / shape);
 }
 

@@ -1,4 +1,4 @@
-// Phase transfer after re-triangulation (PHYSICS §4, seed §2.2 "the mesh of the
+// Phase transfer after re-triangulation (docs/physics.md §4, seed §2.2 "the mesh of the
 // triangulation was updated according to the particle movement") and the fluid forces of a
 // drainage state.
 #include <string>

@@ -1,4 +1,4 @@
-// Matrix and coating generation (PHYSICS.md §1, seed paper §2.1), all geometric:
+// Matrix and coating generation (docs/physics.md §1, seed paper §2.1), all geometric:
 //  1. one template aggregate per class: primaries placed at random in the spherical shell,
 //     relaxed, then compacted by a shrinking spherical wall until they jam;
 //  2. aggregate sites (spheres of the two diameters) placed at random in a loose box and

@@ -1,4 +1,4 @@
-// Packing files: HDF5 (the pipeline's format, layout in README.pack.md) and plain text.
+// Packing files: HDF5 (the pipeline's format, layout in docs/formats.md §1.1) and plain text.
 #include <charconv>
 #include <cmath>
 #include <fstream>

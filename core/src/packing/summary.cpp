@@ -1,4 +1,4 @@
-// Packing counts and porosities (PHYSICS.md §1: porosity = 1 - Σ V_sphere / V_box).
+// Packing counts and porosities (docs/physics.md §1: porosity = 1 - Σ V_sphere / V_box).
 #include <algorithm>
 #include <array>
 #include <cmath>

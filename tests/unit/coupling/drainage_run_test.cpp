@@ -309,7 +309,7 @@ TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
 
 // Bonded aggregates under suction: no grain leaves the sample through its free top (with
 // fluid forces held constant, a grain losing its contacts between air and water was driven
-// out; PHYSICS §5 improved, see SimulationSettings::fluid_update_displacement).
+// out; docs/physics.md §5 improved, see SimulationSettings::fluid_update_displacement).
 TEST_F(CoupledDrainage, NoGrainLeavesThroughTheFreeTop) {
   const double r_max = *std::max_element(packing_->radius.begin(), packing_->radius.end());
   for (std::size_t i = 0; i < packing_->size(); ++i)
@@ -358,7 +358,7 @@ TEST(FluidForcesFollowGrains, LooseGrainsNoLongerBlowTheRunUp) {
   ASSERT_NO_THROW(r = run_drainage(p, s));
   ASSERT_TRUE(r.completed);
   // The lateral walls hold every grain (the top is free: see the fixture test for bonded
-  // grains, and README § coupling on the top layers of this soft unbonded packing thrown
+  // grains, and docs/coupling.md on the top layers of this soft unbonded packing thrown
   // off when it drains at once)
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int a = 0; a < 2; ++a) {
@@ -375,7 +375,7 @@ TEST(FluidForcesFollowGrains, ZeroDisplacementKeepsTheForcesOfTheStep) {
   SimulationSettings s = loose_grain_settings();
   s.drainage.pc_steps = {500.0, 1000.0};
   s.equilibrium_max_steps = 1000;
-  s.fluid_update_displacement = 0.0;  // PHYSICS §5 / YADE: constant through the equilibration
+  s.fluid_update_displacement = 0.0;  // docs/physics.md §5 / YADE: constant through the equilibration
   const RunResult r = run_drainage(p, s);
   for (const auto& st : r.steps) EXPECT_EQ(st.network_updates, 0) << "pc " << st.pc;
 }

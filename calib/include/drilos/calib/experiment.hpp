@@ -1,5 +1,5 @@
 #pragma once
-// Drainage-experiment processing (seed §2.5, PHYSICS.md §7): laser heights (10 Hz) and
+// Drainage-experiment processing (seed §2.5, docs/physics.md §7): laser heights (10 Hz) and
 // tensiometer pressure heads (0.2 Hz) of each sample -> true strain against pressure head
 // -> two-segment fit per sample -> mean and standard error per treatment.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Surrogate inversion (seed §2.6, Eq. 8; PHYSICS.md §8): find the micro parameters whose
+// Surrogate inversion (seed §2.6, Eq. 8; docs/physics.md §8): find the micro parameters whose
 // surrogate prediction of the macro parameters (a, b, c) matches the empirical ones,
 //   OF(x) = (1/3) Σ_{m ∈ {a,b,c}} |m_pred(x) - m_emp| / |m_emp|,
 // over a box of parameter bounds (each linear or logarithmic). The surrogate (a random

@@ -1,5 +1,5 @@
 #pragma once
-// Two-segment (bilinear) fit of a strain–pressure curve (seed §2.5–2.6, PHYSICS.md §7):
+// Two-segment (bilinear) fit of a strain–pressure curve (seed §2.5–2.6, docs/physics.md §7):
 //   f(x) = a x          for x <  x*   (primary compression, through the origin)
 //   f(x) = b x + c      for x >= x*   (secondary compression after the crushing stress)
 // x is the pressure head [Pa], f the true strain [-]. The two segments are independent

@@ -1,6 +1,6 @@
 #pragma once
 // Pendular liquid bridge between two spheres at imposed suction pc = p_air − p_water > 0,
-// contact angle 0 (PHYSICS §5, paper Fig. 2d, Yuan & Chareyre 2021).
+// contact angle 0 (docs/physics.md §5, paper Fig. 2d, Yuan & Chareyre 2021).
 //
 // Two laws:
 //  * laplace_young (default): the exact axisymmetric meniscus of constant mean curvature

@@ -1,7 +1,7 @@
 #pragma once
 // The discrete element engine: soft spheres, linear cohesive-frictional contact law
 // (JCFpm, Scholtès & Donzé 2012), Cundall local damping, leapfrog integration, six planar
-// walls. PHYSICS.md §2.
+// walls. docs/physics.md §2.
 //
 //   Model model = make_model(packing, {matrix_params, coating_params}, settings);
 //   State state = make_state(model, packing);
@@ -49,7 +49,7 @@ struct MaterialParams {
   bool cohesive = true;                        // bonds of this material carry cohesion
 };
 
-// Numerical settings of the engine. Defaults are the paper's (PHYSICS.md §2).
+// Numerical settings of the engine. Defaults are the paper's (docs/physics.md §2).
 struct DemSettings {
   double local_damping = 0.1;     // Cundall local damping coefficient λ [-], 0 = undamped
   double dt_safety = 0.8;         // time step = dt_safety × critical step, in (0, 1] [-]
@@ -144,7 +144,7 @@ struct Wall {
 
 enum class CrackMode : std::uint8_t { kTensile = 0, kShear = 1 };
 
-// One broken bond (PHYSICS.md §2 "record every break").
+// One broken bond (docs/physics.md §2 "record every break").
 struct CrackRecord {
   double time_s = 0.0;
   std::int64_t step = 0;

@@ -1,7 +1,8 @@
 #pragma once
-// Observables of a drainage run (PHYSICS §6, paper §2.6–2.7, §3.1, §3.3, Figs. 6, 8–10),
-// computed once per pressure step from plain arrays: sphere centres and radii, crack records,
-// and a minimal pore graph (FlowGraph below) that any pore network maps onto in a few lines.
+// Observables of a drainage run (docs/physics.md §6; paper §2.6–2.7, §3.1, §3.3, Figs. 6,
+// 8–10), computed once per pressure step from plain arrays: sphere centres and radii, crack
+// records, and a minimal pore graph (FlowGraph below) that any pore network maps onto in a
+// few lines.
 // SI units everywhere. Functions that run every pressure step take a caller-owned
 // workspace so that repeated calls do not allocate once the buffers have grown.
 #include <array>
@@ -35,7 +36,7 @@ constexpr std::uint8_t face_bit(int axis, int side) {
 }
 
 // =======================================================================================
-// 1. Laser-line height and vertical strain (PHYSICS §6, paper §2.5)
+// 1. Laser-line height and vertical strain (docs/physics.md §6, paper §2.5)
 // =======================================================================================
 struct LaserLineSettings {
   int n_points = 640;       // points on the line (the experiment's laser: 640)

@@ -1,5 +1,5 @@
 #pragma once
-// Packing generation (PHYSICS.md §1, seed paper §2.1) and packing files.
+// Packing generation (docs/physics.md §1, seed paper §2.1) and packing files.
 //
 //   auto doc = drilos::ConfigFile::load(resolve_preset("demo"));
 //   PackingSettings s = read_packing_settings(doc.table("packing"));
@@ -115,7 +115,7 @@ std::string format_summary(const PackingSummary& s);  // human-readable, several
 // quadrature otherwise).
 double sphere_box_volume(const Vec3& centre, double radius, const Vec3& lo, const Vec3& hi);
 
-// HDF5 packing file (layout in README.pack.md). Writing is atomic (temporary + rename).
+// HDF5 packing file (layout in docs/formats.md §1.1). Writing is atomic (temporary + rename).
 void write_packing_h5(const std::filesystem::path& path, const Packing& p,
                       const std::string& settings_toml = "");
 // Throws drilos::Error naming the file and the missing or malformed dataset.

@@ -1,6 +1,6 @@
 #pragma once
 // A packing as data: what `drilos-pack` writes, what `drilos-simulate` reads, what the DEM
-// model is built from. Plain arrays, SI units. The HDF5 layout is documented in README.md.
+// model is built from. Plain arrays, SI units. The HDF5 layout is in docs/formats.md §1.1.
 #include <cstdint>
 #include <string>
 #include <vector>

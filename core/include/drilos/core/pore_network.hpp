@@ -1,8 +1,9 @@
 #pragma once
-// The pore network of a sphere packing in an axis-aligned box (seed paper §2.2, PHYSICS §3):
-// the regular (weighted Delaunay) triangulation of the sphere centres with weights r², each
-// finite tetrahedron a pore body, each facet between two pores a pore throat. A constant
-// model in the MuJoCo sense: built once from positions, read by drainage and the coupling.
+// The pore network of a sphere packing in an axis-aligned box (seed paper §2.2,
+// docs/physics.md §3): the regular (weighted Delaunay) triangulation of the sphere centres
+// with weights r², each finite tetrahedron a pore body, each facet between two pores a pore
+// throat. A constant model in the MuJoCo sense: built once from positions, read by drainage
+// and the coupling.
 //
 // Boundaries. The box is closed, as in YADE, by six fictitious spheres of radius
 // `fictitious_radius_factor` × the largest box side, tangent to the six faces at their
@@ -133,7 +134,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 // The pore whose triangulation cell contains `point`, -1 if none (outside the box closure).
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point);
 
-// Fluid pressure forces (PHYSICS §5): force_out[i] (resized to n_particles, overwritten)
+// Fluid pressure forces (docs/physics.md §5): force_out[i] (resized to n_particles, overwritten)
 // = Σ over pores p incident to particle i of pore_pressure[p] × pore_force_factor[p][v], the
 // integral of the pore's pressure over the part of the sphere surface inside that pore.
 // Optional wall_force_out (6, overwritten): force on each box face [N].

@@ -1,6 +1,6 @@
 #pragma once
 // Tabular data for the forest: n samples of p named inputs and q named outputs, read from
-// a CSV file (named columns) or an HDF5 sweep file (layout in README.ml.md):
+// a CSV file (named columns) or an HDF5 sweep file (layout in docs/formats.md §4.2):
 //   /inputs        n x p  double   (attribute "unit" optional)
 //   /outputs       n x q  double
 //   /input_names   p strings

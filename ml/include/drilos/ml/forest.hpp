@@ -128,7 +128,7 @@ class Forest {
   // Out-of-bag R² per output (q); NaN when not computed (no bootstrap or oob_score off).
   const Eigen::VectorXd& oob_r2() const { return oob_r2_; }
 
-  // HDF5 file (layout in README.ml.md); save writes through a temporary + rename.
+  // HDF5 file (layout in docs/formats.md §4.1); save writes through a temporary + rename.
   void save(const std::filesystem::path& path) const;
   static Forest load(const std::filesystem::path& path);
 

@@ -1,6 +1,6 @@
 #pragma once
-// The pipeline's stages after the sweep (seed §2.6, PHYSICS.md §8), as library calls that the
-// per-stage mains and the chaining command `drilos run` make in-process:
+// The pipeline's stages after the sweep (seed §2.6, docs/physics.md §8), as library calls
+// that the per-stage mains and the chaining command `drilos run` make in-process:
 //   train       sweep.h5 → forest.h5 (one forest per output, 80/20 split, R², importances)
 //   calibrate   forest.h5 + empirical (a, b, c mean ± se) → micro parameters (mean, ±se, cv)
 //   resimulate  packing + calibrated micro parameters → run.h5/curve.csv + fitted a, b, c

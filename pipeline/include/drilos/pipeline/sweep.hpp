@@ -1,5 +1,5 @@
 #pragma once
-// The sweep stage (seed §2.6, PHYSICS.md §8): N drainage simulations of one packing with the
+// The sweep stage (seed §2.6, docs/physics.md §8): N drainage simulations of one packing with the
 // micro parameters (particle stiffness E, bond strength σt) of one material drawn in their
 // ranges, the other material's parameters fixed; each simulation's strain–pressure curve is
 // reduced to the macro parameters a, b, c, x* by the two-segment fit (calib). The result,
@@ -142,7 +142,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash);
 
-// sweep.h5 (layout in README.pipe.md) from records (sorted by index); atomic.
+// sweep.h5 (layout in docs/formats.md §5.1) from records (sorted by index); atomic.
 void write_sweep_file(const std::filesystem::path& path, const std::vector<SimulationRecord>& records,
                       const SweepSettings& s, const std::string& identity, const std::string& provenance);
 // The records back from sweep.h5 (all draws, failed ones included).
