@@ -126,7 +126,7 @@ AxisFlow directional_permeability(const FlowGraph& g, std::span<const std::uint8
           "directional_permeability: viscosity and pressure_drop must be > 0");
   PermeabilityWorkspace& w = *handle.ws;
   const std::size_t n = g.n_pores(), m = g.n_throats();
-  const std::uint8_t lo_bit = face_bit(axis, 0), hi_bit = face_bit(axis, 1);
+  const std::uint8_t lo_bit = face_bit(box_face(axis, 0)), hi_bit = face_bit(box_face(axis, 1));
   AxisFlow out;
 
   // Throat conductances, Hagen–Poiseuille: g = π r⁴ / (8 μ L)  or  A r² / (8 μ L)
@@ -283,7 +283,7 @@ TortuosityResult geometric_tortuosity(const FlowGraph& g, std::span<const std::u
           "geometric_tortuosity: open mask has " + std::to_string(open.size()) +
               " entries, expected 0 or n_pores = " + std::to_string(g.n_pores()));
   const std::size_t n = g.n_pores();
-  const std::uint8_t lo_bit = face_bit(axis, 0), hi_bit = face_bit(axis, 1);
+  const std::uint8_t lo_bit = face_bit(box_face(axis, 0)), hi_bit = face_bit(box_face(axis, 1));
   const double z_lo = box_lo[axis], z_hi = box_hi[axis], height = z_hi - z_lo;
   auto is_open = [&](std::size_t i) { return open.empty() || open[i]; };
   build_adjacency(g, open, w.adj_start, w.adj);

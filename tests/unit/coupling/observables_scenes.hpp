@@ -38,8 +38,8 @@ struct TestNet {
 inline std::uint8_t faces_of(const Vec3& c, const Vec3& lo, const Vec3& hi, double tol = 1e-12) {
   std::uint8_t f = 0;
   for (int a = 0; a < 3; ++a) {
-    if (c[a] <= lo[a] + tol) f |= face_bit(a, 0);
-    if (c[a] >= hi[a] - tol) f |= face_bit(a, 1);
+    if (c[a] <= lo[a] + tol) f |= face_bit(box_face(a, 0));
+    if (c[a] >= hi[a] - tol) f |= face_bit(box_face(a, 1));
   }
   return f;
 }

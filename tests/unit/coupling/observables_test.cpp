@@ -336,10 +336,10 @@ TEST(Permeability, WheatstoneBridgeMatchesHandSolution) {
   // Hand solution: p_B = 0.4 ΔP, p_C = 0.6 ΔP, Q = 1.4 g0 ΔP.
   const Vec3 lo = Vec3::Zero(), hi = Vec3::Ones();
   TestNet net;
-  const int A = net.add_pore(Vec3(0, 0.5, 0.5), kFaceXLo);
-  const int B = net.add_pore(Vec3(0.5, 0, 0.5), kFaceYLo);
-  const int C = net.add_pore(Vec3(0.5, 1, 0.5), kFaceYHi);
-  const int D = net.add_pore(Vec3(1, 0.5, 0.5), kFaceXHi);
+  const int A = net.add_pore(Vec3(0, 0.5, 0.5), face_bit(kFaceXmin));
+  const int B = net.add_pore(Vec3(0.5, 0, 0.5), face_bit(kFaceYmin));
+  const int C = net.add_pore(Vec3(0.5, 1, 0.5), face_bit(kFaceYmax));
+  const int D = net.add_pore(Vec3(1, 0.5, 0.5), face_bit(kFaceXmax));
   const double r0 = 1e-3, q4 = std::pow(2.0, 0.25), q8 = std::pow(2.0, 0.125);
   net.add_throat(A, B, r0);       // L = √0.5
   net.add_throat(A, C, r0 * q4);  // 2 g0
@@ -459,7 +459,7 @@ TEST(Tortuosity, ZigZagChainWithFaceOffsetsMatchesHandValue) {
   const std::vector<double> zs = {3.8, 3, 2, 1, 0.2};
   TestNet net;
   for (int k = 0; k < 5; ++k) {
-    const std::uint8_t f = k == 0 ? kFaceZHi : (k == 4 ? kFaceZLo : 0);
+    const std::uint8_t f = k == 0 ? face_bit(kFaceZmax) : (k == 4 ? face_bit(kFaceZmin) : 0);
     net.add_pore(Vec3(k % 2, 0, zs[k]), f);
     if (k > 0) net.add_throat(k - 1, k, 0.1);
   }
@@ -474,10 +474,10 @@ TEST(Tortuosity, PicksTheShortestRouteAndRespectsTheOpenMask) {
   // Top pore T (z = 2) → bottom B (z = 0) via M1 (x = 0.5, z = 1) or M2 (x = 2, z = 1)
   const Vec3 lo(-3, -3, 0), hi(3, 3, 2);
   TestNet net;
-  const int T = net.add_pore(Vec3(0, 0, 2), kFaceZHi);
+  const int T = net.add_pore(Vec3(0, 0, 2), face_bit(kFaceZmax));
   const int M1 = net.add_pore(Vec3(0.5, 0, 1));
   const int M2 = net.add_pore(Vec3(2, 0, 1));
-  const int Bt = net.add_pore(Vec3(0, 0, 0), kFaceZLo);
+  const int Bt = net.add_pore(Vec3(0, 0, 0), face_bit(kFaceZmin));
   net.add_throat(T, M1, 1);
   net.add_throat(M1, Bt, 1);
   net.add_throat(T, M2, 1);

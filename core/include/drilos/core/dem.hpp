@@ -63,7 +63,7 @@ struct DemSettings {
   Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
   double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
                                   // runs; report it) [-]
-  int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per ~2000 particles
+  int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per 640 particles
   double wall_young_Pa = 0.0;     // wall stiffness E_w [Pa] in kn = 2 E R E_w R/(E R + E_w R);
                                   // 0 = that of the particle (kn = E R)
   double wall_servo_gain = 0.25;  // stress-controlled walls: displacement per step =

@@ -23,18 +23,6 @@ namespace drilos::core {
 
 using Vec3 = Eigen::Vector3d;
 
-// ---------------------------------------------------------------------------------------
-// Box faces, as bits of a per-pore mask: bit (2 axis + side), side 0 = low, 1 = high.
-// ---------------------------------------------------------------------------------------
-enum FaceBit : std::uint8_t {
-  kFaceXLo = 1u << 0, kFaceXHi = 1u << 1,
-  kFaceYLo = 1u << 2, kFaceYHi = 1u << 3,
-  kFaceZLo = 1u << 4, kFaceZHi = 1u << 5,
-};
-constexpr std::uint8_t face_bit(int axis, int side) {
-  return static_cast<std::uint8_t>(1u << (2 * axis + side));
-}
-
 // =======================================================================================
 // 1. Laser-line height and vertical strain (docs/physics.md §6, paper §2.5)
 // =======================================================================================
@@ -174,7 +162,7 @@ struct SpeedStats {
 struct FlowGraph {
   std::span<const Vec3> pore_centre;           // [m] (n_pores)
   std::span<const double> pore_volume;         // [m³] (n_pores) (optional: may be empty)
-  std::span<const std::uint8_t> pore_faces;    // FaceBit mask of box faces a pore touches
+  std::span<const std::uint8_t> pore_faces;    // box faces a pore touches (face_bit(BoxFace) mask)
   std::span<const std::array<std::int32_t, 2>> throat_pores;  // (n_throats)
   std::span<const double> throat_radius;       // [m] inscribed radius (n_throats)
   std::span<const double> throat_area;         // [m²] void area (optional: may be empty)
@@ -183,16 +171,13 @@ struct FlowGraph {
 };
 // Checks sizes and indices; throws drilos::Error naming the first bad entry.
 void validate(const FlowGraph& graph);
-// View of a PoreNetwork (no copy). Its pore_faces bits (face_bit(BoxFace)) are the same as
-// face_bit(axis, side) here; DrainageState::phase (kWater = 1, kAir = 0) is directly the
+// View of a PoreNetwork (no copy). DrainageState::phase (kWater = 1, kAir = 0) is directly the
 // `open` mask of the water-filled network below.
 inline FlowGraph flow_graph_of(const PoreNetwork& net) {
   return FlowGraph{.pore_centre = net.pore_centre, .pore_volume = net.pore_volume,
                    .pore_faces = net.pore_faces, .throat_pores = net.throat_pores,
                    .throat_radius = net.throat_radius, .throat_area = net.throat_area};
 }
-static_assert(face_bit(0, 0) == face_bit(kFaceXmin) && face_bit(0, 1) == face_bit(kFaceXmax) &&
-              face_bit(1, 0) == face_bit(kFaceYmin) && face_bit(2, 1) == face_bit(kFaceZmax));
 
 // =======================================================================================
 // 4. Directional permeability of the water-filled network (pore-network Stokes flow)

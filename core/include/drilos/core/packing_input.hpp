@@ -1,8 +1,7 @@
 #pragma once
 // The one door through which a drainage run reads its packing: packing.h5 (drilos-pack) or
-// a text packing "x y z r [material [aggregate]]" [m] with a given or inferred box. With the
-// packing module (packing.hpp: read_packing_h5, read_packing_text) compiled in, this
-// forwards to it; otherwise text packings are read here and .h5 packings are refused.
+// a text packing "x y z r [material]" [m] with a given or inferred box; forwards to the
+// packing module (packing.hpp: read_packing_h5, read_packing_text).
 #include <filesystem>
 #include <optional>
 #include <string>
