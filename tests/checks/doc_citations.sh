@@ -16,6 +16,7 @@
 # Exit 0 when everything resolves; 1 with one "error: <file>:<line>: ..." line per problem.
 set -eu
 export LC_ALL=C
+. "$(dirname "$0")/repo_files.sh"
 
 # Files whose stale citations are being fixed elsewhere (the lead rewrites them on main):
 # the old page names are tolerated there, the docs/ citations still checked. Remove a line
@@ -36,19 +37,10 @@ stale='(PHYSICS(\.md)? ?§|README\.[a-z]+\.md|README(\.md)? ?§)'
 docref='docs/[A-Za-z0-9_.-]+\.md( ?§ ?([0-9]+(\.[0-9]+)*(–[0-9]+(\.[0-9]+)*)?|[A-Za-z][A-Za-z0-9_ -]*[A-Za-z0-9]))?'
 mdpath='[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)+\.md'
 
-code_files() {
-  find "$1" \( -name .git -o -name 'build' -o -name 'build-*' -o -name out \) -prune -o \
-    -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.in' -o -name '*.cmake' \
-    -o -name 'CMakeLists.txt' -o -name 'CMakePresets.json' -o -name '*.sh' -o -name '*.toml' \
-    -o -path '*/.ci/*' \) -print0
-}
-
-# grep_code ROOT PATTERN: "file:line:match" for every match in the code files (paths
-# relative to ROOT), one grep over all of them; this file (which plants bad citations for
-# its self-test) left out.
-grep_code() {
-  (cd "$1" && code_files . | xargs -0 grep -noHE "$2" /dev/null | sed 's|^\./||' |
-     grep -v '^tests/checks/doc_citations\.sh:') || true
+# cite ROOT PATTERN: "file:line:match" per citation in the code; this file (which plants
+# bad citations for its self-test) left out.
+cite() {
+  grep_code "$1" -no "$2" | grep -v "^tests/checks/doc_citations\\.sh:" || true
 }
 
 # section_named PAGE NAME: a heading that contains NAME (any case)
@@ -65,11 +57,11 @@ section_exists() {
 scan() {
   root=$1
   errors=$(
-    grep_code "$root" "$stale" | while IFS=: read -r rel line hit; do
+    cite "$root" "$stale" | while IFS=: read -r rel line hit; do
       printf '%s\n' "$pending" | grep -qx "$rel" && continue
       echo "error: $rel:$line: found '$hit', expected a citation of a page under docs/"
     done
-    grep_code "$root" "$docref" | while IFS=: read -r rel line hit; do
+    cite "$root" "$docref" | while IFS=: read -r rel line hit; do
       page=${hit%%.md*}.md
       if [ ! -f "$root/$page" ]; then
         echo "error: $rel:$line: found '$hit', expected an existing page ($page is missing)"
@@ -88,7 +80,7 @@ scan() {
             echo "error: $rel:$line: found '$hit', expected a heading with '$sec' in $page" ;;
       esac
     done
-    grep_code "$root" "$mdpath" | while IFS=: read -r rel line hit; do
+    cite "$root" "$mdpath" | while IFS=: read -r rel line hit; do
       case $hit in docs/*) continue ;; esac
       # Only paths into the repository (output paths such as out/report.md are not files here)
       [ -d "$root/${hit%%/*}" ] || continue
@@ -105,11 +97,7 @@ scan() {
       done
     done
   )
-  if [ -n "$errors" ]; then
-    printf '%s\n' "$errors" >&2
-    return 1
-  fi
-  echo "every documentation citation under $root resolves"
+  report "$errors" "every documentation citation under $root resolves"
 }
 
 if [ "${1:-}" = "--self-test" ]; then

@@ -8,22 +8,15 @@
 #        sh tests/checks/no_external_paths.sh --self-test
 # Exit 0 when clean; 1 with one "error: <file>:<line>: ..." line per hit.
 set -eu
+. "$(dirname "$0")/repo_files.sh"
 
 # Written with a bracket so that this file does not match itself.
 pattern='(\.\./shared|(^|[^A-Za-z0-9_])shared[/])'
 
 scan() {
-  root=$1
-  hits=$(find "$root" \( -name .git -o -name 'build' -o -name 'build-*' -o -name out \) -prune -o \
-    -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.in' -o -name '*.cmake' \
-    -o -name 'CMakeLists.txt' -o -name 'CMakePresets.json' -o -name '*.sh' -o -name '*.toml' \
-    -o -path '*/.ci/*' \) -print0 | xargs -0 grep -nHE "$pattern" /dev/null |
-    sed "s|^$root/||; s|^\([^:]*\):\([0-9]*\):\(.*\)|error: \1:\2: found '\3', expected no path outside the repository (copy the data into tests/data)|" || true)
-  if [ -n "$hits" ]; then
-    printf '%s\n' "$hits" >&2
-    return 1
-  fi
-  echo "no references outside the repository under $root"
+  hits=$(grep_code "$1" -n "$pattern" |
+    sed "s|^\([^:]*\):\([0-9]*\):\(.*\)|error: \1:\2: found '\3', expected no path outside the repository (copy the data into tests/data)|")
+  report "$hits" "no references outside the repository under $1"
 }
 
 if [ "${1:-}" = "--self-test" ]; then
