@@ -1,15 +1,25 @@
 // Stage 2 of a step: contact forces (JCFpm cohesive-frictional law, Scholtès & Donzé
-// 2012; docs/physics.md §2), wall contacts, external forces and gravity; and the fused step
-// loop of steps() that runs stages 2 and 3 in one OpenMP parallel region per Verlet list.
+// 2012; docs/physics.md §2), wall contacts, external forces and gravity, as passes over
+// blocks of particles (contact_kernel.hpp); the scheduler that runs them, alone or fused
+// with the integration into steps(), is step_loop.cpp.
 //
 // Contact pass (blocks of kBlock particles in parallel): every listed pair (i, j) of the
 // block, taken in the flat contact order, is evaluated once; its force on j, torque on j
 // and torque on i go into the contact. Contacts in the common states (touching without a
 // break, a contact start or end; or a plain pair staying apart) go 4 at a time through an
 // AVX2 path; every other contact, and the < 4 left at the end of a block, through the
-// scalar law. Which path a
-// contact takes depends only on its own state and on the block layout, never on the
-// thread count, so results are identical on any number of threads.
+// scalar law. Which path a contact takes depends only on its own state and on the block
+// layout, never on the thread count, so results are identical on any number of threads.
+//
+// Why the law is written twice (scalar_contact and contact_chunk): the vector path covers
+// only the common states and is laid out for latency (each chunk's square roots and
+// divides one chunk ahead, in-lane record loads, no branches but one per chunk); the scalar
+// path covers every case with early exits. One generic text would have to give up one or
+// the other (the in-lane loads gave the kernel +9 %, the geometry one chunk ahead +2–3 %:
+// docs/benchmarks.md). Both write the same expressions in the same order, so they give the
+// same bits: ContactKernel.VectorAndScalarLawsAgreeBitForBit checks it on a scene with
+// bonded, breaking, sliding and wall contacts. Change both together.
+//
 // Particle pass (blocks in parallel): each particle sums its row by i (reactions) and the
 // pairs where it is j (transposed index), in that fixed order, adds walls, external forces
 // and gravity; in steps() it is then advanced by the leapfrog at once. No atomics.
@@ -19,6 +29,7 @@
 // normal force on j is Fn n with Fn = kn D (compression > 0: j pushed away from i); the
 // shear force on j is Fs. A contact that carries no force (not touching) has zero force
 // and torques stored.
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -26,7 +37,7 @@
 #include <cstring>
 #include <limits>
 
-#include "dem/dem_internal.hpp"
+#include "dem/contact_kernel.hpp"
 
 #if defined(__AVX2__) && defined(__FMA__) && defined(__GNUC__)
 #define DRILOS_DEM_SIMD 1
@@ -37,83 +48,17 @@ namespace drilos::core {
 namespace detail {
 namespace {
 
-// Per-block partials in State::scratch_block (doubles, kStride per block):
-// [w * 4 + 0..3] wall w force, stiffness, energy, count; then the slots below
-constexpr std::size_t kStride = 32;
-constexpr std::size_t kSlotBreaks = 24;     // bonds broken in the block's contacts
-constexpr std::size_t kSlotMoved = 25;      // largest squared displacement since the rebuild [m²]
-constexpr std::size_t kSlotBadForce = 26;   // lowest particle with a non-finite force, −1 none
-constexpr std::size_t kSlotBadMotion = 27;  // lowest particle with runaway motion, −1 none
-constexpr std::size_t kSlotMoved2 = 28;     // second largest (another particle) [m²]
-
-struct ActiveWall {
-  int index, axis;
-  double inward;
-};
-
-// Raw views of everything a step touches (restrict: the arrays never overlap)
-struct Kernel {
-  const Model* model;
-  std::size_t n, nb, nm;
-  double dt;
-  bool rebond;
-  // Packed particles: 4 doubles each, 32-byte aligned (x, y, z, R), (v, 0), (ω, 0)
-  double* __restrict pk_x;
-  double* __restrict pk_v;
-  double* __restrict pk_w;
-  // Particles
-  Vec3* __restrict x;
-  Vec3* __restrict v;
-  Vec3* __restrict omega;
-  Vec3* __restrict force;
-  Vec3* __restrict torque;
-  const Vec3* __restrict x_ref;
-  const Vec3* __restrict external;
-  const double* __restrict radius;
-  const double* __restrict mass;
-  const double* __restrict inv_mass;
-  const double* __restrict inv_inertia;
-  const std::int32_t* __restrict material;
-  // Contacts
-  const std::int32_t* __restrict offset;
-  const std::int32_t* __restrict ci;
-  const std::int32_t* __restrict cj;
-  const std::int32_t* __restrict cbond;
-  const std::int32_t* __restrict by_j_offset;
-  const std::int32_t* __restrict by_j;
-  std::uint8_t* __restrict flags;
-  Vec3* __restrict shear;
-  double* __restrict rest;
-  const double* __restrict kn;
-  const double* __restrict ks;
-  double* __restrict fn_out;
-  Vec3* __restrict f_out;
-  Vec3* __restrict tj_out;
-  Vec3* __restrict ti_out;
-  // Materials and bonds
-  const double* tan_fric;
-  const double* tan_res;
-  const double* bond_fn_max;
-  const double* bond_fs_coh;
-  std::uint8_t* bond_broken;
-  double* bond_rest;
-  // Walls, body forces, integration
-  const Wall* wall_state;
-  ActiveWall walls[6];
-  int n_walls;
-  Vec3 g;
-  bool has_gravity;
-  Leapfrog lf;
-  double max_ratio2;
-  double skin;
-  double* blk;
-};
+bool g_scalar_law_only = false;
 
 double* aligned32(std::vector<double>& buf, std::size_t n_doubles) {
   if (buf.size() < n_doubles + 4) buf.assign(n_doubles + 4, 0.0);
   const auto addr = reinterpret_cast<std::uintptr_t>(buf.data());
   return buf.data() + ((32 - addr % 32) % 32) / sizeof(double);
 }
+
+}  // namespace
+
+void use_scalar_contact_law_only(bool on) { g_scalar_law_only = on; }
 
 Kernel make_kernel(const Model& model, State& s) {
   Kernel K{};
@@ -124,6 +69,7 @@ Kernel make_kernel(const Model& model, State& s) {
   K.nm = model.materials.size();
   K.dt = s.dt_s;
   K.rebond = model.settings.rebond;
+  K.scalar_only = g_scalar_law_only;
   double* pk = aligned32(s.scratch_pack, 12 * K.n);
   K.pk_x = pk;
   K.pk_v = pk + 4 * K.n;
@@ -177,8 +123,6 @@ Kernel make_kernel(const Model& model, State& s) {
   return K;
 }
 
-inline std::size_t block_end(const Kernel& K, std::size_t b) { return std::min(K.n, (b + 1) * kBlock); }
-
 // Copies the particles of block b into the packed arrays.
 void pack_block(const Kernel& K, std::size_t b) {
   for (std::size_t p = b * kBlock; p < block_end(K, b); ++p) {
@@ -190,6 +134,9 @@ void pack_block(const Kernel& K, std::size_t b) {
     pv[3] = pw[3] = 0.0;
   }
 }
+
+
+namespace {
 
 // Contact k carries no force: zero outputs.
 // Wall contacts of particle p: frictionless planes, kn = 2 E R E_w R / (E R + E_w R). Adds the
@@ -683,6 +630,8 @@ void particle_block_simd(const Kernel& K, std::size_t b, double* part) {
 }
 #endif
 
+}  // namespace
+
 // The contacts of the particles of block b, in contact order (the geometry of each chunk of
 // 4 computed while the chunk before it is evaluated).
 void contact_block(const Kernel& K, std::size_t b, double* part) {
@@ -690,7 +639,7 @@ void contact_block(const Kernel& K, std::size_t b, double* part) {
   std::size_t k = static_cast<std::size_t>(K.offset[b * kBlock]);
   const auto k_end = static_cast<std::size_t>(K.offset[block_end(K, b)]);
 #ifdef DRILOS_DEM_SIMD
-  if (k + 4 <= k_end) {
+  if (!K.scalar_only && k + 4 <= k_end) {
     ChunkGeometry g = chunk_geometry(K, k);
     for (; k + 8 <= k_end; k += 4) {
       const ChunkGeometry next = chunk_geometry(K, k + 4);
@@ -806,10 +755,6 @@ void record_cracks_block(const Model& model, State& s, const Kernel& K, std::siz
   }
 }
 
-void record_cracks(const Model& model, State& s, const Kernel& K) {
-  for (std::size_t b = 0; b < K.nb; ++b) record_cracks_block(model, s, K, b);
-}
-
 // A particle of the step had a non-finite resultant or a runaway motion.
 bool step_failed(const Kernel& K) {
   return lowest_flagged(K, kSlotBadForce) >= 0 || lowest_flagged(K, kSlotBadMotion) >= 0;
@@ -822,17 +767,6 @@ void advance_block(const Kernel& K, std::size_t b, double* part) {
 #else
   particle_block(K, b, part, true);
 #endif
-}
-
-// Inside a parallel region (orphaned work-sharing): every block's contacts, then the crack
-// records of the bonds broken in them (rare), in block order.
-void contact_pass(const Model& model, State& s, const Kernel& K) {
-#pragma omp for schedule(static)
-  for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
-  if (any_block(K, kSlotBreaks)) {
-#pragma omp single
-    record_cracks(model, s, K);
-  }
 }
 
 // Wall totals of the step, in block order.
@@ -857,101 +791,5 @@ void sum_walls(State& s, const Kernel& K) {
               "non-finite force or torque (position " + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " +
                   std::to_string(x.z()) + " m)");
 }
-
-// End of a step after the particle pass: wall totals, wall motion, clock.
-void finish_step(const Model& model, State& s, const Kernel& K) {
-  sum_walls(s, K);
-  apply_walls(model, s);
-  s.time_s += s.dt_s;
-  ++s.step;
-}
-
-}  // namespace
-
-void run_steps(const Model& model, State& s, std::int64_t n) {
-  const int nt = thread_count(model);
-  bool rebuild = false;
-  std::int64_t done = 0;
-  while (done < n) {
-    update_neighbours(model, s, rebuild);
-    const Kernel K = make_kernel(model, s);
-    const std::int64_t todo = n - done;
-    std::int64_t taken = 0;
-    bool moved = false, failed = false;
-    // One parallel region until the next rebuild: per step a contact pass, the cracks (rare),
-    // a particle pass; the master ends step t − 1 (walls, clock) while the contacts of step t
-    // run, which read neither. Every thread takes the same decisions from the block slots.
-    if (nt == 1) {
-      // One thread: one sweep per step over the blocks, each block's contacts then its
-      // particles (the pairs of block b are (i, j > i), i in b: they read no particle of an
-      // earlier block, and a particle of block b gets all its pairs from blocks ≤ b), so the
-      // contact results are used while still in cache. Same arithmetic as the two passes.
-      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-      for (std::int64_t t = 0; t < todo; ++t) {
-        if (t > 0) finish_step(model, s, K);
-        for (std::size_t b = 0; b < K.nb; ++b) {
-          double* part = K.blk + b * kStride;
-          contact_block(K, b, part);
-          record_cracks_block(model, s, K, b);
-          advance_block(K, b, part);
-        }
-        const bool bad = step_failed(K);
-        moved = list_outdated(K);
-        taken = t + 1;
-        failed = bad;
-        if (bad || moved) break;
-      }
-    } else
-#pragma omp parallel num_threads(nt)
-    {
-#pragma omp for schedule(static)
-      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-      for (std::int64_t t = 0; t < todo; ++t) {
-#pragma omp master
-        if (t > 0) finish_step(model, s, K);
-        contact_pass(model, s, K);
-#pragma omp for schedule(static)
-        for (std::size_t b = 0; b < K.nb; ++b) advance_block(K, b, K.blk + b * kStride);
-        const bool bad = step_failed(K);
-        const bool mv = list_outdated(K);
-        if (bad || mv || t + 1 == todo) {
-#pragma omp master
-          {
-            taken = t + 1;
-            moved = mv;
-            failed = bad;
-          }
-          break;
-        }
-      }
-    }
-    if (failed) {
-      const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
-      if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));
-      integrate_fail(model, s, static_cast<std::size_t>(lowest_flagged(K, kSlotBadMotion)));
-    }
-    finish_step(model, s, K);
-    done += taken;
-    rebuild = moved;
-  }
-}
-
 }  // namespace detail
-
-void contact_forces(const Model& model, State& s) {
-  using namespace detail;
-  const Kernel K = make_kernel(model, s);
-#pragma omp parallel num_threads(thread_count(model))
-  {
-#pragma omp for schedule(static)
-    for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-    contact_pass(model, s, K);
-#pragma omp for schedule(static)
-    for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, false);
-  }
-  const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
-  if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));
-  sum_walls(s, K);
-}
-
 }  // namespace drilos::core

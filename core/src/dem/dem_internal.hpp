@@ -90,7 +90,7 @@ inline bool leapfrog_particle(const Leapfrog& lf, const Vec3& f, const Vec3& t, 
 [[noreturn]] void integrate_fail(const Model& model, const State& s, std::size_t p);
 
 // steps(): n steps with one OpenMP parallel region between neighbour rebuilds
-// (contact_forces.cpp).
+// (step_loop.cpp).
 void run_steps(const Model& model, State& state, std::int64_t n);
 
 // Derived per-contact arrays (kn, ks, CSR by i and by j) from contacts.i / j / bond.

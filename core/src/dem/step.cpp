@@ -8,7 +8,7 @@
 namespace drilos::core {
 
 // update_neighbours → contact_forces → integrate → apply_walls, fused into one parallel
-// region per neighbour list (detail::run_steps, contact_forces.cpp)
+// region per neighbour list (detail::run_steps, step_loop.cpp)
 void step(const Model& model, State& state) { detail::run_steps(model, state, 1); }
 
 void steps(const Model& model, State& state, std::int64_t n) { detail::run_steps(model, state, n); }

@@ -1,15 +1,19 @@
 // The batched contact kernel (core/src/dem/contact_forces.cpp: 4 contacts per AVX2 batch in
 // the common state, the scalar law otherwise) against an independent per-contact evaluation
 // of the JCFpm law written here from first principles (torques as r × F), on a moving
-// polydisperse packing with bonded and frictional contacts.
+// polydisperse packing with bonded and frictional contacts; and the AVX2 path against the
+// scalar law, bit for bit (detail::use_scalar_contact_law_only, contact_kernel.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <numbers>
 
 #include "../../support/dem_scenes.hpp"
 #include "drilos/base/random.hpp"
+#include "dem/contact_kernel.hpp"
 #include "drilos/core/dem.hpp"
 
 using namespace drilos;
@@ -186,5 +190,117 @@ TEST(ContactKernel, FusedStepsEqualTheStagesCalledOneByOne) {
     EXPECT_EQ(a.state.step, b.state.step);
     EXPECT_EQ(a.state.n_neighbour_rebuilds, b.state.n_neighbour_rebuilds);
     EXPECT_GT(a.state.n_neighbour_rebuilds, 1);  // the list was rebuilt on the way
+  }
+}
+
+// The vector (AVX2, 4 contacts at a time) and the scalar law are two texts of one law
+// (contact_forces.cpp says why): on a scene where bonds break in tension and in shear,
+// frictional contacts slide, broken bonds re-form and particles press on the walls, the
+// fused steps give the same bits whether the common contacts go through the vector path or
+// every contact through the scalar law.
+namespace {
+
+struct Scene {
+  Model model;
+  State state;
+};
+
+Scene breaking_scene(bool rebond) {
+  test::BondedPackingSpec spec;
+  spec.n_particles = 700;
+  spec.seed = 9;
+  Packing p = test::bonded_lattice_packing(spec);
+  // Compressed by 4 % about the centre: unbonded neighbours and the walls push
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& x : p.position) centre += x / static_cast<double>(p.position.size());
+  for (Vec3& x : p.position) x = centre + 0.96 * (x - centre);
+  for (std::size_t q = 0; q < p.material.size(); ++q) p.material[q] = (q % 3 == 0) ? kCoating : kMatrix;
+  MaterialParams matrix;
+  matrix.young_Pa = 6.7e6;
+  matrix.bond_strength_Pa = 2e3;  // weak: bonds break under the imposed motion
+  MaterialParams coating = matrix;
+  coating.young_Pa = 13.6e6;
+  coating.bond_strength_Pa = 5e3;
+  coating.friction_deg = 18.0;
+  DemSettings set;
+  set.n_threads = 1;
+  set.rebond = rebond;
+  set.gravity_m_s2 = Vec3(0.0, 0.0, -9.81);
+  Scene sc{make_model(p, {matrix, coating}, set), {}};
+  sc.state = make_state(sc.model, p);
+  // Six walls pressing on the outer particles by 0.1 r; the top one moves down
+  for (int w = 0; w < 6; ++w) {
+    const int axis = w / 2;
+    double pos = (w % 2 == 0) ? 1e9 : -1e9;
+    for (std::size_t q = 0; q < p.radius.size(); ++q)
+      pos = (w % 2 == 0) ? std::min(pos, p.position[q][axis] - p.radius[q]) : std::max(pos, p.position[q][axis] + p.radius[q]);
+    Wall& wall = sc.state.walls[static_cast<std::size_t>(w)];
+    wall.mode = WallMode::kFixed;
+    wall.position_m = pos + ((w % 2 == 0) ? 0.1 : -0.1) * spec.radius_m;
+  }
+  sc.state.walls[5].mode = WallMode::kVelocity;
+  sc.state.walls[5].velocity_m_s = -0.05;
+  Rng rng(23);
+  const double speed = 0.05;  // [m s^-1]
+  for (std::size_t q = 0; q < sc.model.n_particles; ++q) {
+    sc.state.velocity[q] = speed * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    sc.state.angular_velocity[q] =
+        speed / sc.model.radius[q] * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  }
+  return sc;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+}  // namespace
+
+TEST(ContactKernel, VectorAndScalarLawsAgreeBitForBit) {
+  for (bool rebond : {false, true}) {
+    SCOPED_TRACE(rebond ? "rebond" : "no rebond");
+    Scene vec = breaking_scene(rebond), sca = breaking_scene(rebond);
+    std::size_t n_sliding = 0, n_wall_contacts = 0;
+    for (int chunk = 0; chunk < 10; ++chunk) {
+      detail::use_scalar_contact_law_only(false);
+      steps(vec.model, vec.state, 20);
+      detail::use_scalar_contact_law_only(true);
+      steps(sca.model, sca.state, 20);
+      detail::use_scalar_contact_law_only(false);
+      const Contacts& c = vec.state.contacts;
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        if (!(c.flags[k] & kTouching) || (c.flags[k] & kBonded) || c.normal_force[k] <= 0.0) continue;
+        const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
+        const double tan_phi = vec.model.pair_tan_friction[static_cast<std::size_t>(vec.model.material[i]) *
+                                                               vec.model.materials.size() +
+                                                           static_cast<std::size_t>(vec.model.material[j])];
+        if (c.shear_force[k].norm() >= (1.0 - 1e-12) * c.normal_force[k] * tan_phi) ++n_sliding;
+      }
+      for (const Wall& w : vec.state.walls) n_wall_contacts += static_cast<std::size_t>(w.n_contacts);
+    }
+    ASSERT_EQ(vec.state.step, sca.state.step);
+    EXPECT_TRUE(same_bits(vec.state.position, sca.state.position));
+    EXPECT_TRUE(same_bits(vec.state.velocity, sca.state.velocity));
+    EXPECT_TRUE(same_bits(vec.state.angular_velocity, sca.state.angular_velocity));
+    EXPECT_TRUE(same_bits(vec.state.force, sca.state.force));
+    EXPECT_TRUE(same_bits(vec.state.torque, sca.state.torque));
+    EXPECT_TRUE(same_bits(vec.state.contacts.shear_force, sca.state.contacts.shear_force));
+    EXPECT_TRUE(same_bits(vec.state.contacts.flags, sca.state.contacts.flags));
+    EXPECT_TRUE(same_bits(vec.state.bond_broken, sca.state.bond_broken));
+    ASSERT_EQ(vec.state.cracks.size(), sca.state.cracks.size());
+    for (std::size_t q = 0; q < vec.state.cracks.size(); ++q) EXPECT_EQ(vec.state.cracks[q].bond, sca.state.cracks[q].bond);
+    // The scene exercises every case
+    std::size_t n_tensile = 0, n_shear = 0;
+    for (const CrackRecord& cr : vec.state.cracks) (cr.mode == CrackMode::kTensile ? n_tensile : n_shear) += 1;
+    EXPECT_GT(n_tensile, 10u);
+    EXPECT_GT(n_shear, 10u);
+    EXPECT_GT(n_sliding, 10u);
+    EXPECT_GT(n_wall_contacts, 10u);
+    // With rebond, bonds re-formed: more breaks recorded than bonds broken at the end
+    const auto n_broken_now = static_cast<std::size_t>(std::count(vec.state.bond_broken.begin(), vec.state.bond_broken.end(), 1));
+    if (rebond) EXPECT_GT(vec.state.cracks.size(), n_broken_now + 10);
+    std::printf("%s: %zu tensile and %zu shear breaks, %zu sliding contact samples, %zu wall contact samples\n",
+                rebond ? "rebond" : "no rebond", n_tensile, n_shear, n_sliding, n_wall_contacts);
   }
 }
