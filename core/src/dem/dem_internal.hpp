@@ -38,7 +38,7 @@ inline constexpr std::uint8_t kJustBrokeShear = 16;
 inline int wall_axis(int w) { return w / 2; }
 inline double wall_inward(int w) { return (w % 2 == 0) ? 1.0 : -1.0; }
 
-// Normal stiffness of two spheres, kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) (PHYSICS.md §2).
+// Normal stiffness of two spheres, kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2) (docs/physics.md §2).
 inline double pair_stiffness(double e1r1, double e2r2) {
   return (e1r1 + e2r2) > 0.0 ? 2.0 * e1r1 * e2r2 / (e1r1 + e2r2) : 0.0;
 }
@@ -90,7 +90,7 @@ inline bool leapfrog_particle(const Leapfrog& lf, const Vec3& f, const Vec3& t, 
 [[noreturn]] void integrate_fail(const Model& model, const State& s, std::size_t p);
 
 // steps(): n steps with one OpenMP parallel region between neighbour rebuilds
-// (contact_forces.cpp).
+// (step_loop.cpp).
 void run_steps(const Model& model, State& state, std::int64_t n);
 
 // Derived per-contact arrays (kn, ks, CSR by i and by j) from contacts.i / j / bond.
