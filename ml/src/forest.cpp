@@ -128,12 +128,16 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   // MultiOutputRegressor does with an integer random_state (same bootstrap per output)
   const int n_tasks = n_groups * s.n_trees;
   std::vector<detail::GrownTree> grown(static_cast<std::size_t>(n_tasks));
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_for(s.n_threads))
-  for (int task = 0; task < n_tasks; ++task) {
-    const int g = task / s.n_trees;
-    const int t = task % s.n_trees;
-    detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
-    grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)));
+#pragma omp parallel num_threads(threads_for(s.n_threads))
+  {
+    const auto ws = detail::make_workspace();  // scratch reused by this thread's trees
+#pragma omp for schedule(dynamic, 1)
+    for (int task = 0; task < n_tasks; ++task) {
+      const int g = task / s.n_trees;
+      const int t = task % s.n_trees;
+      detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
+      grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)), *ws);
+    }
   }
 
   // Concatenate into flat arrays (task order, independent of the thread count)

@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -88,8 +90,11 @@ void Forest::prepare() {
   std::vector<int> e_low(static_cast<std::size_t>(q), std::numeric_limits<int>::max());
   const auto scan = [&](double v, int o) {
     if (v == 0.0) return;
-    int e = 0;
-    std::frexp(v, &e);  // |v| < 2^e, lowest bit >= 2^(e − 53)
+    // e with |v| < 2^e (frexp's exponent; read from the bits for normal numbers)
+    const auto biased = static_cast<int>((std::bit_cast<std::uint64_t>(v) >> 52) & 0x7ff);
+    int e = biased - 1022;
+    if (biased == 0) std::frexp(v, &e);  // subnormal
+    // Lowest bit >= 2^(e − 53)
     e_high[o] = std::max(e_high[o], e);
     e_low[o] = std::min(e_low[o], e - 53);
   };
@@ -109,8 +114,15 @@ void Forest::prepare() {
     unit_scale_[o] = std::ldexp(1.0, e_low[o]);
     if (e_high[o] - e_low[o] > kFixedBits || e_low[o] < -1000) exact_sums_ = false;
   }
-  // Exact integer multiple of 2^unit (ldexp by a power of 2 is exact here)
-  const auto to_fixed = [&](double v, int o) { return static_cast<Fixed>(std::ldexp(v, -unit_exp_[o])); };
+  // Exact integer multiple of 2^unit: scaling by a power of 2 is exact here (unit >= −1000,
+  // results below 2^101), and integers below 2^63 convert through int64 (same value)
+  std::vector<double> inv_unit(static_cast<std::size_t>(q));
+  for (int o = 0; o < q; ++o) inv_unit[o] = std::ldexp(1.0, -unit_exp_[o]);
+  const auto to_fixed = [&](double v, int o) {
+    const double scaled = v * inv_unit[o];
+    if (std::abs(scaled) < 0x1p63) return static_cast<Fixed>(static_cast<std::int64_t>(scaled));
+    return static_cast<Fixed>(scaled);
+  };
 
   // Descent layout: breadth-first per tree, self-looping leaves
   walk_nodes_.assign(nodes_.size(), Node{});

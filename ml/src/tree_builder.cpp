@@ -11,6 +11,12 @@
 // Criterion: weighted squared error summed over the k (standardised) outputs. Minimising
 // the children's SSE equals maximising  Σ_o [ S_L,o² / W_L + S_R,o² / W_R ]  where S are
 // weighted sums of the targets and W the summed weights (the parent's terms are constant).
+//
+// Speed (issue 12): a feature's sweep is two passes, the sequential prefix sums S_L, W_L
+// (the same additions in the same order as one running sum, so the same bits), then the
+// proxy of every allowed position, independent of each other and vectorised; the node sums
+// are feature 0's last prefix sums. Each thread keeps one workspace for all its trees, and
+// the partition is branch-free. The trees are bit-identical to the one-pass sweep's.
 #include "tree_builder.hpp"
 
 #include <algorithm>
@@ -21,7 +27,6 @@
 #include "drilos/base/random.hpp"
 
 namespace drilos::ml::detail {
-namespace {
 
 // Local (in-bag) copy of the data for one tree.
 struct LocalData {
@@ -29,76 +34,172 @@ struct LocalData {
   int p = 0;
   int k = 0;
   std::vector<double> x;        // p x m, feature-major
-  std::vector<double> t;        // m x k criterion targets
+  std::vector<double> wt;       // m x k weighted criterion targets w * t
   std::vector<double> y;        // m x k leaf targets
   std::vector<double> w;        // m bootstrap counts
   std::vector<int> order;       // p x m local ids, each node's range sorted per feature
 };
+
+// Per-position prefix sums of one feature's sweep over a node (j = position − b).
+struct Prefix {
+  std::vector<double> w;        // Σ w of positions 0..j
+  std::vector<double> s;        // k x m: Σ w t of output o over positions 0..j, at o * m + j
+  std::vector<double> x;        // x of position j
+  std::vector<double> proxy;    // split proxy after position j (−1 where no split is allowed)
+  void resize(int m, int k) {
+    w.resize(static_cast<std::size_t>(m));
+    s.resize(static_cast<std::size_t>(m) * k);
+    x.resize(static_cast<std::size_t>(m));
+    proxy.resize(static_cast<std::size_t>(m));
+  }
+};
+
+struct PendingNode {
+  int node, b, e, depth;        // node index, its sorted range [b, e), depth
+};
+
+// Scratch of one thread, reused by every tree it grows (sized for n samples once, so
+// later trees neither allocate nor clear it).
+struct Workspace {
+  std::vector<std::uint32_t> count;   // n bootstrap counts
+  std::vector<int> local_of;          // n: local id of each drawn sample, −1 if not drawn
+  LocalData d;
+  Prefix pre0, pre1;                  // feature 0 (also gives the node sums), the feature swept
+  std::vector<std::uint8_t> goes_left;
+  std::vector<int> right_buffer;
+  std::vector<int> features;
+  std::vector<PendingNode> stack;
+};
+
+void WorkspaceDeleter::operator()(Workspace* ws) const { delete ws; }
+std::unique_ptr<Workspace, WorkspaceDeleter> make_workspace() {
+  return std::unique_ptr<Workspace, WorkspaceDeleter>(new Workspace);
+}
+
+namespace {
 
 struct BestSplit {
   int feature = -1;
   int pos = -1;                 // last sorted position (in the feature's order) going left
   double threshold = 0.0;
   double proxy = -1.0;
+  double w_left = 0.0;          // summed weight going left
 };
 
-// Best split over one feature's sorted range [b, e): returns true when it beats `best`.
-// K > 0: number of outputs known at compile time; K == 0: runtime k.
+// Prefix sums over positions b .. b + count − 1 of feature f's order (x of one more when
+// `extra_x`); the sums are the sequential ones the criterion is defined by, so they do not
+// depend on how the loops are arranged.
 template <int K>
-void sweep_feature(const LocalData& d, int f, int b, int e, double w_node, const double* s_node,
-                   int min_leaf, double* s_left, BestSplit& best, double* best_s_left) {
+void prefix_sums(const LocalData& d, int f, int b, int count, bool extra_x, Prefix& pre) {
   const int k = K > 0 ? K : d.k;
-  const int* ord = d.order.data() + static_cast<std::size_t>(f) * d.m;
-  const double* xf = d.x.data() + static_cast<std::size_t>(f) * d.m;
-  std::fill(s_left, s_left + k, 0.0);
-  double w_left = 0.0;
-  const int n_node = e - b;
-  for (int i = b; i < e - 1; ++i) {
-    // Move sample ord[i] to the left child
-    const int id = ord[i];
-    const double wi = d.w[id];
-    w_left += wi;
-    const double* ti = d.t.data() + static_cast<std::size_t>(id) * k;
-    for (int o = 0; o < k; ++o) s_left[o] += wi * ti[o];
-    const int n_left = i - b + 1;
-    if (n_left < min_leaf) continue;
-    if (n_node - n_left < min_leaf) break;
-    // Only between distinct values
-    const double x_here = xf[id];
-    const double x_next = xf[ord[i + 1]];
-    if (!(x_here < x_next)) continue;
-    // Proxy Σ_o S_L,o²/W_L + S_R,o²/W_R (two divisions for all outputs)
+  const std::size_t m = static_cast<std::size_t>(d.m);
+  const int* ord = d.order.data() + static_cast<std::size_t>(f) * m + b;
+  const double* xf = d.x.data() + static_cast<std::size_t>(f) * m;
+  double w_run = 0.0;
+  double s_run[K > 0 ? K : 1] = {};
+  std::vector<double> s_dyn;
+  double* acc = s_run;
+  if (K == 0) {
+    s_dyn.assign(static_cast<std::size_t>(k), 0.0);
+    acc = s_dyn.data();
+  }
+  double* pw = pre.w.data();
+  double* px = pre.x.data();
+  double* ps = pre.s.data();
+  for (int j = 0; j < count; ++j) {
+    const int id = ord[j];
+    w_run += d.w[id];
+    pw[j] = w_run;
+    px[j] = xf[id];
+    const double* wt = d.wt.data() + static_cast<std::size_t>(id) * k;
+    for (int o = 0; o < k; ++o) {
+      acc[o] += wt[o];
+      ps[o * m + j] = acc[o];
+    }
+  }
+  if (extra_x) px[count] = xf[ord[count]];
+}
+
+// Best split of feature f over the node's range [b, e) from its prefix sums: the first
+// position with the largest proxy  Σ_o S_L,o²/W_L + S_R,o²/W_R  among those between two
+// distinct values with at least min_leaf samples on each side; replaces `best` when larger.
+template <int K>
+void best_split(const LocalData& d, int f, int b, int e, double w_node, const double* s_node, int min_leaf,
+                Prefix& pre, BestSplit& best, double* best_s_left) {
+  const int k = K > 0 ? K : d.k;
+  const std::size_t m = static_cast<std::size_t>(d.m);
+  const int j_lo = min_leaf - 1, j_hi = e - b - min_leaf - 1;  // allowed last-left positions
+  const double* pw = pre.w.data();
+  const double* px = pre.x.data();
+  const double* ps = pre.s.data();
+  double* proxy = pre.proxy.data();
+  double sn[K > 0 ? K : 1];
+  if (K > 0)
+    for (int o = 0; o < k; ++o) sn[o] = s_node[o];
+  const double* sno = K > 0 ? sn : s_node;
+  // Independent per position (vectorised): two divisions for all outputs
+  for (int j = j_lo; j <= j_hi; ++j) {
+    const double w_left = pw[j];
     const double w_right = w_node - w_left;
     double sl2 = 0.0, sr2 = 0.0;
     for (int o = 0; o < k; ++o) {
-      const double sr = s_node[o] - s_left[o];
-      sl2 += s_left[o] * s_left[o];
+      const double sl = ps[o * m + j];
+      const double sr = sno[o] - sl;
+      sl2 += sl * sl;
       sr2 += sr * sr;
     }
-    const double proxy = sl2 / w_left + sr2 / w_right;
-    if (proxy > best.proxy) {
-      best.proxy = proxy;
-      best.feature = f;
-      best.pos = i;
-      // Midpoint threshold; if rounding lands on the upper value, use the lower one
-      double thr = 0.5 * (x_here + x_next);
-      if (!(thr < x_next)) thr = x_here;
-      best.threshold = thr;
-      std::copy(s_left, s_left + k, best_s_left);
-    }
+    const double pr = sl2 / w_left + sr2 / w_right;
+    proxy[j] = px[j] < px[j + 1] ? pr : -1.0;
   }
+  double top = best.proxy;
+  int at = -1;
+  for (int j = j_lo; j <= j_hi; ++j)
+    if (proxy[j] > top) {
+      top = proxy[j];
+      at = j;
+    }
+  if (at < 0) return;
+  best.proxy = top;
+  best.feature = f;
+  best.pos = b + at;
+  best.w_left = pw[at];
+  // Midpoint threshold; if rounding lands on the upper value, use the lower one
+  const double x_here = px[at], x_next = px[at + 1];
+  double thr = 0.5 * (x_here + x_next);
+  if (!(thr < x_next)) thr = x_here;
+  best.threshold = thr;
+  for (int o = 0; o < k; ++o) best_s_left[o] = ps[o * m + at];
 }
 
 template <int K>
-GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed) {
+GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed, Workspace& ws) {
   const int n = data.n;
   const int p = data.p;
   const int k = K > 0 ? K : data.k;
   Rng rng(seed);
   GrownTree tree;
 
+  // Scratch for up to n distinct samples (sized by the thread's first tree)
+  if (ws.count.size() != static_cast<std::size_t>(n) || ws.d.p != p || ws.d.k != k) {
+    ws.count.resize(static_cast<std::size_t>(n));
+    ws.local_of.resize(static_cast<std::size_t>(n));
+    ws.d.p = p;
+    ws.d.k = k;
+    ws.d.x.resize(static_cast<std::size_t>(p) * n);
+    ws.d.wt.resize(static_cast<std::size_t>(n) * k);
+    ws.d.y.resize(static_cast<std::size_t>(n) * k);
+    ws.d.w.resize(static_cast<std::size_t>(n));
+    ws.d.order.resize(static_cast<std::size_t>(p) * n);
+    ws.pre0.resize(n, k);
+    if (p > 1) ws.pre1.resize(n, k);
+    ws.goes_left.resize(static_cast<std::size_t>(n));
+    ws.right_buffer.resize(static_cast<std::size_t>(n));
+    ws.features.resize(static_cast<std::size_t>(p));
+  }
+
   // Bootstrap counts: n draws with replacement (or every sample once)
-  std::vector<std::uint32_t> count(static_cast<std::size_t>(n), s.bootstrap ? 0u : 1u);
+  std::vector<std::uint32_t>& count = ws.count;
+  std::fill(count.begin(), count.end(), s.bootstrap ? 0u : 1u);
   if (s.bootstrap)
     for (int i = 0; i < n; ++i) ++count[rng.below(static_cast<std::uint64_t>(n))];
   if (s.bootstrap) {
@@ -106,18 +207,12 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     for (int i = 0; i < n; ++i) tree.in_bag[i] = count[i] > 0 ? 1 : 0;
   }
 
-  // Local copies of the drawn samples
-  LocalData d;
-  d.p = p;
-  d.k = k;
-  std::vector<int> local_of(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n; ++i)
-    if (count[i] > 0) local_of[i] = d.m++;
+  // Local copies of the drawn samples (arrays of stride m inside the n-sized scratch)
+  LocalData& d = ws.d;
+  d.m = 0;
+  std::vector<int>& local_of = ws.local_of;
+  for (int i = 0; i < n; ++i) local_of[i] = count[i] > 0 ? d.m++ : -1;
   const int m = d.m;
-  d.x.resize(static_cast<std::size_t>(p) * m);
-  d.t.resize(static_cast<std::size_t>(m) * k);
-  d.y.resize(static_cast<std::size_t>(m) * k);
-  d.w.resize(static_cast<std::size_t>(m));
   for (int i = 0; i < n; ++i) {
     const int l = local_of[i];
     if (l < 0) continue;
@@ -125,12 +220,11 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     for (int f = 0; f < p; ++f)
       d.x[static_cast<std::size_t>(f) * m + l] = data.X[static_cast<std::size_t>(f) * n + i];
     for (int o = 0; o < k; ++o) {
-      d.t[static_cast<std::size_t>(l) * k + o] = data.T[static_cast<std::size_t>(i) * k + o];
+      d.wt[static_cast<std::size_t>(l) * k + o] = d.w[l] * data.T[static_cast<std::size_t>(i) * k + o];
       d.y[static_cast<std::size_t>(l) * k + o] = data.Y[static_cast<std::size_t>(i) * k + o];
     }
   }
   // Sorted local ids per feature, filtered from the forest-wide presort
-  d.order.resize(static_cast<std::size_t>(p) * m);
   for (int f = 0; f < p; ++f) {
     const int* sorted = data.sorted->data() + static_cast<std::size_t>(f) * n;
     int* out = d.order.data() + static_cast<std::size_t>(f) * m;
@@ -138,38 +232,42 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
       if (local_of[sorted[j]] >= 0) *out++ = local_of[sorted[j]];
   }
 
-  // Scratch, sized once per tree
-  std::vector<double> s_node(static_cast<std::size_t>(k)), s_left(static_cast<std::size_t>(k)),
-      best_s_left(static_cast<std::size_t>(k));
-  std::vector<std::uint8_t> goes_left(static_cast<std::size_t>(m), 0);
-  std::vector<int> right_buffer(static_cast<std::size_t>(m));
-  std::vector<int> features(static_cast<std::size_t>(p));
+  double s_node[K > 0 ? K : 1], best_s_left[K > 0 ? K : 1];
+  std::vector<double> s_node_dyn, best_s_left_dyn;
+  double* sn = s_node;
+  double* bsl = best_s_left;
+  if (K == 0) {
+    s_node_dyn.resize(static_cast<std::size_t>(k));
+    best_s_left_dyn.resize(static_cast<std::size_t>(k));
+    sn = s_node_dyn.data();
+    bsl = best_s_left_dyn.data();
+  }
+  Prefix& pre0 = ws.pre0;
+  Prefix& pre1 = ws.pre1;
+  std::vector<std::uint8_t>& goes_left = ws.goes_left;
+  std::vector<int>& right_buffer = ws.right_buffer;
+  std::vector<int>& features = ws.features;
   tree.impurity_decrease = Eigen::MatrixXd::Zero(p, k);
   const bool all_features = s.max_features <= 0 || s.max_features >= p;
   const int min_leaf = std::max(1, s.min_samples_leaf);
 
-  struct Pending {
-    int node, b, e, depth;
-  };
-  std::vector<Pending> stack;
+  std::vector<PendingNode>& stack = ws.stack;
+  stack.clear();
   stack.push_back({0, 0, m, 0});
+  tree.nodes.reserve(static_cast<std::size_t>(2 * m - 1));  // every leaf holds >= 1 sample
   tree.nodes.push_back(Node{0.0, -1, 0});
 
   while (!stack.empty()) {
-    const Pending cur = stack.back();
+    const PendingNode cur = stack.back();
     stack.pop_back();
     const int* ids = d.order.data() + cur.b;  // node's samples (feature 0 order)
     const int n_node = cur.e - cur.b;
 
-    // Node sums: weight and weighted criterion targets
-    double w_node = 0.0;
-    std::fill(s_node.begin(), s_node.end(), 0.0);
-    for (int j = 0; j < n_node; ++j) {
-      const int id = ids[j];
-      w_node += d.w[id];
-      const double* tj = d.t.data() + static_cast<std::size_t>(id) * k;
-      for (int o = 0; o < k; ++o) s_node[o] += d.w[id] * tj[o];
-    }
+    // Node sums (weight and weighted criterion targets, in feature 0 order): the last
+    // prefix sums of feature 0
+    prefix_sums<K>(d, 0, cur.b, n_node, false, pre0);
+    const double w_node = pre0.w[n_node - 1];
+    for (int o = 0; o < k; ++o) sn[o] = pre0.s[static_cast<std::size_t>(o) * m + n_node - 1];
 
     // Stopping rules: too few samples, depth limit, identical targets
     bool leaf = n_node < s.min_samples_split || n_node < 2 * min_leaf || cur.depth >= s.max_depth;
@@ -189,6 +287,7 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     if (!leaf) {
       std::iota(features.begin(), features.end(), 0);
       int visited = 0;
+      const int n_positions = n_node - min_leaf;  // positions 0 .. n_node − min_leaf − 1 may end the left child
       for (int i = 0; i < p; ++i) {
         if (!all_features) {
           if (visited >= s.max_features) break;
@@ -200,8 +299,9 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
         const double* xf = d.x.data() + static_cast<std::size_t>(f) * m;
         if (!(xf[ord[cur.b]] < xf[ord[cur.e - 1]])) continue;  // constant in this node
         ++visited;
-        sweep_feature<K>(d, f, cur.b, cur.e, w_node, s_node.data(), min_leaf, s_left.data(), best,
-                         best_s_left.data());
+        if (n_positions < min_leaf) continue;  // no position leaves min_leaf on both sides
+        if (f != 0) prefix_sums<K>(d, f, cur.b, n_positions, true, pre1);
+        best_split<K>(d, f, cur.b, cur.e, w_node, sn, min_leaf, f == 0 ? pre0 : pre1, best, bsl);
       }
       leaf = best.feature < 0;
     }
@@ -235,22 +335,19 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
 
     // Impurity decrease of each output: S_L²/W_L + S_R²/W_R − S²/W (weighted SSE)
     {
-      const int* ord = d.order.data() + static_cast<std::size_t>(best.feature) * m;
-      double w_left = 0.0;
-      for (int i = cur.b; i <= best.pos; ++i) w_left += d.w[ord[i]];
-      const double w_right = w_node - w_left;
+      const double w_left = best.w_left, w_right = w_node - w_left;
       for (int o = 0; o < k; ++o) {
-        const double sl = best_s_left[o], sr = s_node[o] - sl;
-        tree.impurity_decrease(best.feature, o) +=
-            sl * sl / w_left + sr * sr / w_right - s_node[o] * s_node[o] / w_node;
+        const double sl = bsl[o], sr = sn[o] - sl;
+        tree.impurity_decrease(best.feature, o) += sl * sl / w_left + sr * sr / w_right - sn[o] * sn[o] / w_node;
       }
     }
 
-    // Partition every feature's range stably: left ids first
+    // Partition every other feature's range stably (left ids first), without branches
     const int mid = best.pos + 1;
     {
       const int* ord = d.order.data() + static_cast<std::size_t>(best.feature) * m;
-      for (int i = cur.b; i < cur.e; ++i) goes_left[ord[i]] = i < mid ? 1 : 0;
+      for (int i = cur.b; i < mid; ++i) goes_left[ord[i]] = 1;
+      for (int i = mid; i < cur.e; ++i) goes_left[ord[i]] = 0;
     }
     for (int f = 0; f < p; ++f) {
       if (f == best.feature) continue;
@@ -258,8 +355,11 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
       int write = cur.b, n_right = 0;
       for (int i = cur.b; i < cur.e; ++i) {
         const int id = ord[i];
-        if (goes_left[id]) ord[write++] = id;
-        else right_buffer[n_right++] = id;
+        const int to_left = goes_left[id];
+        ord[write] = id;  // write <= i: never ahead of the read
+        right_buffer[n_right] = id;
+        write += to_left;
+        n_right += 1 - to_left;
       }
       assert(write == mid);
       std::copy(right_buffer.begin(), right_buffer.begin() + n_right, ord + mid);
@@ -293,12 +393,12 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
 
 }  // namespace
 
-GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed) {
+GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws) {
   switch (data.k) {
-    case 1: return grow<1>(data, settings, seed);
-    case 2: return grow<2>(data, settings, seed);
-    case 3: return grow<3>(data, settings, seed);
-    default: return grow<0>(data, settings, seed);
+    case 1: return grow<1>(data, settings, seed, ws);
+    case 2: return grow<2>(data, settings, seed, ws);
+    case 3: return grow<3>(data, settings, seed, ws);
+    default: return grow<0>(data, settings, seed, ws);
   }
 }
 

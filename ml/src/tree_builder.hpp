@@ -2,6 +2,7 @@
 // Internal: grows one CART regression tree on a bootstrap sample (see tree_builder.cpp).
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "drilos/ml/forest.hpp"
@@ -35,7 +36,15 @@ inline const Node* descend(const Node* tree, const double* x) {
   return nd;
 }
 
-GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed);
+// Scratch of one thread, reused by all the trees it grows (opaque; see tree_builder.cpp).
+struct Workspace;
+struct WorkspaceDeleter {
+  void operator()(Workspace* ws) const;
+};
+std::unique_ptr<Workspace, WorkspaceDeleter> make_workspace();
+
+// The tree depends on (data, settings, seed) only, not on the workspace or the thread.
+GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws);
 
 // Sample ids sorted by each feature (p x n), shared by all trees.
 std::vector<int> presort(const Eigen::MatrixXd& X);

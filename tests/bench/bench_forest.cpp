@@ -5,6 +5,14 @@
 // fitted multiplicative log-normal noise, seeded).
 //
 //   build/release/tests/bench/bench_forest [--quick] [--no-large]
+//
+// Fit-only mode for a side-by-side comparison (one thread, one forest per output, the
+// issue-12 settings), on the n = 2000 training split or the n = 20 000 one from the recipe:
+//   bench_forest --fit 2000|20000 [--repeats R] [--write-csv DIR]
+// prints per repeat the fit seconds of each output's forest (wall and CPU), their sum, the
+// one-call per-output fit, test R² and a fingerprint of the trees (FNV-1a of the node
+// arrays: equal fingerprints = identical forests); --write-csv writes the train/test split
+// as CSV (columns row,x1,x2,y_a,y_b,y_c) so another library can fit the same data.
 #include <omp.h>
 
 #include <Eigen/Dense>
@@ -12,12 +20,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <span>
 #include <ctime>
 #include <string>
 #include <vector>
 
 #include "../unit/ml/ml_fixtures.hpp"
+#include "drilos/base/hash.hpp"
 #include "drilos/base/random.hpp"
 #include "drilos/ml/dataset.hpp"
 #include "drilos/ml/forest.hpp"
@@ -206,15 +217,134 @@ void run_case(const std::string& label, int n, const Dataset& train, const Datas
   }
 }
 
+// Shared n = 2500 data (both splits)
+Dataset shared_all() {
+  return concat(read_csv(fixtures::shared_rf("dem_n2500_train.csv"), kIn, kOut),
+                read_csv(fixtures::shared_rf("dem_n2500_test.csv"), kIn, kOut));
+}
+
+void write_split_csv(const std::string& path, const Dataset& d) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) {
+    std::fprintf(stderr, "error: %s: cannot open for writing\n", path.c_str());
+    std::exit(1);
+  }
+  std::fprintf(f, "row,x1,x2,y_a,y_b,y_c\n");
+  for (int i = 0; i < d.n_samples(); ++i)
+    std::fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", i, d.X(i, 0), d.X(i, 1), d.Y(i, 0), d.Y(i, 1), d.Y(i, 2));
+  std::fclose(f);
+}
+
+std::uint64_t fingerprint(const Forest& f) {
+  Hasher h;
+  h.add(std::span<const Node>(f.nodes()));
+  h.add(std::span<const std::int64_t>(f.tree_begin()));
+  h.add(std::span<const double>(f.leaf_values()));
+  return h.digest();
+}
+
+int fit_compare(int n, int repeats, const std::string& csv_dir) {
+  Dataset train, test;
+  if (n == 2000) {
+    train = read_csv(fixtures::shared_rf("dem_n2500_train.csv"), kIn, kOut);
+    test = read_csv(fixtures::shared_rf("dem_n2500_test.csv"), kIn, kOut);
+  } else if (n == 20000) {
+    const Dataset big = generate(fit_power_laws(shared_all()), 25000, 2026);
+    const auto split = train_test_split(big.n_samples(), 0.2, 2);
+    train = subset(big, split.train);
+    test = subset(big, split.test);
+  } else {
+    std::fprintf(stderr, "error: bench_forest: --fit: found %d, expected 2000 or 20000\n", n);
+    return 1;
+  }
+  if (!csv_dir.empty()) {
+    write_split_csv(csv_dir + "/n" + std::to_string(n) + "_train.csv", train);
+    write_split_csv(csv_dir + "/n" + std::to_string(n) + "_test.csv", test);
+  }
+  const ForestSettings s{.n_trees = 200, .max_depth = 50, .seed = 2, .mode = MultiOutput::per_output, .n_threads = 1};
+  std::printf("# ours n_train %d: per repeat: wall a b c sum | cpu a b c sum | one-call wall cpu | R2 a b c | "
+              "fingerprint\n",
+              train.n_samples());
+  for (int r = 0; r < repeats; ++r) {
+    double wall[3], cpu[3], r2[3];
+    for (int o = 0; o < 3; ++o) {
+      const Eigen::MatrixXd y = train.Y.col(o);
+      const double t0 = now(), c0 = cpu_now();
+      const Forest f = Forest::fit(train.X, y, s, kIn, {kOut[o]});
+      wall[o] = now() - t0;
+      cpu[o] = cpu_now() - c0;
+      r2[o] = r2_score(Eigen::MatrixXd(test.Y.col(o)), f.predict(test.X))(0);
+    }
+    const double t0 = now(), c0 = cpu_now();
+    const Forest all = Forest::fit(train.X, train.Y, s, kIn, kOut);
+    const double wall_all = now() - t0, cpu_all = cpu_now() - c0;
+    std::printf("ours %.4f %.4f %.4f %.4f | %.4f %.4f %.4f %.4f | %.4f %.4f | %.4f %.4f %.4f | %016llx\n", wall[0],
+                wall[1], wall[2], wall[0] + wall[1] + wall[2], cpu[0], cpu[1], cpu[2], cpu[0] + cpu[1] + cpu[2],
+                wall_all, cpu_all, r2[0], r2[1], r2[2], static_cast<unsigned long long>(fingerprint(all)));
+  }
+  return 0;
+}
+
+// Fingerprints of forests over a spread of settings (to check that a change to the tree
+// builder leaves every forest identical): both shared data sets, both modes, and the
+// non-default options.
+int fingerprints() {
+  for (int n : {250, 2500}) {
+    const std::string base = "dem_n" + std::to_string(n);
+    const Dataset train = read_csv(fixtures::shared_rf(base + "_train.csv"), kIn, kOut);
+    for (int variant = 0; variant < 5; ++variant) {
+      ForestSettings s{.n_trees = 50, .max_depth = 50, .seed = 2, .n_threads = 1};
+      if (variant == 1) s.mode = MultiOutput::joint;
+      if (variant == 2) s.max_features = 1;
+      if (variant == 3) s.bootstrap = false, s.oob_score = false, s.max_depth = 6;
+      if (variant == 4) s.min_samples_leaf = 3, s.min_samples_split = 7, s.seed = 11;
+      const Forest f = Forest::fit(train.X, train.Y, s, kIn, kOut);
+      // Predictions at the test inputs and on a grid (tree descent and table), hashed
+      const Dataset test = read_csv(fixtures::shared_rf(base + "_test.csv"), kIn, kOut);
+      Hasher hp;
+      const Eigen::MatrixXd P = f.predict(test.X);
+      hp.add(std::span<const double>(P.data(), static_cast<std::size_t>(P.size())));
+      for (int i = 0; i < 64; ++i) {
+        const double x[2] = {6e6 + 3e6 * i / 63.0, 400.0 + 600.0 * ((i * 37) % 64) / 63.0};
+        double y[3], mean[3], sd[3];
+        f.predict_trees(x, y);
+        hp.value(y);
+        f.predict(x, y);  // table
+        hp.value(y);
+        f.predict_spread_trees(x, mean, sd);
+        hp.value(mean);
+        hp.value(sd);
+      }
+      std::printf("predictions n=%d variant %d: %016llx\n", n, variant, static_cast<unsigned long long>(hp.digest()));
+      std::printf("fingerprint n=%d variant %d: %016llx oob %.17g %.17g %.17g mdi %.17g\n", n, variant,
+                  static_cast<unsigned long long>(fingerprint(f)), f.oob_r2()(0), f.oob_r2()(1), f.oob_r2()(2),
+                  f.mdi_importance()(0, 2));
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IONBF, 0);
   bool quick = false, large = true;
+  int fit_n = 0, repeats = 3;
+  std::string csv_dir;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[a], "--no-large") == 0) large = false;
+    else if (std::strcmp(argv[a], "--fit") == 0 && a + 1 < argc) fit_n = std::atoi(argv[++a]);
+    else if (std::strcmp(argv[a], "--repeats") == 0 && a + 1 < argc) repeats = std::max(1, std::atoi(argv[++a]));
+    else if (std::strcmp(argv[a], "--fingerprints") == 0) return fingerprints();
+    else if (std::strcmp(argv[a], "--write-csv") == 0 && a + 1 < argc) csv_dir = argv[++a];
+    else {
+      std::fprintf(stderr, "error: bench_forest: argument '%s': found an unknown option, expected --quick, "
+                           "--no-large, --fingerprints, --fit N, --repeats R or --write-csv DIR\n", argv[a]);
+      return 1;
+    }
   }
+  if (fit_n != 0) return fit_compare(fit_n, repeats, csv_dir);
   std::printf("bench_forest: %d OpenMP threads available%s\n", omp_get_max_threads(), quick ? " (quick)" : "");
   for (int n : {250, 2500}) {
     const std::string base = "dem_n" + std::to_string(n);
@@ -224,8 +354,7 @@ int main(int argc, char** argv) {
   }
   if (!large) return 0;
   // n = 25 000 from the recipe fitted to all 2500 shared samples
-  const Dataset all = concat(read_csv(fixtures::shared_rf("dem_n2500_train.csv"), kIn, kOut),
-                             read_csv(fixtures::shared_rf("dem_n2500_test.csv"), kIn, kOut));
+  const Dataset all = shared_all();
   const PowerLaw pl = fit_power_laws(all);
   std::printf("\nrecipe fitted to the n=2500 data: y = exp(c0) x1^c1 x2^c2 * exp(s N(0,1))\n");
   for (int o = 0; o < 3; ++o)
