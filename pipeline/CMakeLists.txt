@@ -19,11 +19,26 @@ find_package(Threads REQUIRED)
 add_library(drilos_pipeline STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stages.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep_mpi.cpp)
 add_library(drilos::pipeline ALIAS drilos_pipeline)
 target_include_directories(drilos_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(drilos_pipeline PUBLIC drilos::core drilos::ml drilos::calib
   PRIVATE OpenMP::OpenMP_CXX Threads::Threads drilos_warnings)
+# Optional MPI (multi-node sweeps, sweep_mpi.hpp): OpenMPI from Debian (libopenmpi-dev,
+# openmpi-bin); without it the product builds and runs the same, on one node.
+option(DRILOS_MPI "Multi-node sweeps with MPI when MPI is found" ON)
+if(DRILOS_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(DRILOS_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(drilos_pipeline PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(drilos_pipeline PRIVATE DRILOS_HAVE_MPI=1)
+  message(STATUS "drilos: MPI ${MPI_CXX_VERSION} found: mpirun -np N drilos-sweep / drilos run share the simulations")
+else()
+  message(STATUS "drilos: MPI not found (or DRILOS_MPI=OFF): sweeps run on one node")
+endif()
+set(DRILOS_HAVE_MPI ${MPI_CXX_FOUND} CACHE INTERNAL "MPI found for drilos_pipeline")
 
 drilos_add_executable(NAME drilos-sweep SOURCES sweep_main.cpp LIBS drilos::pipeline)
 drilos_add_executable(NAME drilos-report SOURCES report_main.cpp LIBS drilos::pipeline)

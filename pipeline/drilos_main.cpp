@@ -10,8 +10,11 @@
 
 #include "drilos/core/version.hpp"
 #include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/sweep_mpi.hpp"
 
 int main(int argc, char** argv) {
+  drilos::pipeline::mpi::Session mpi(argc, argv);  // under mpirun: ranks > 0 run shares of the sweeps
+  if (!mpi.root()) return mpi.serve();
   CLI::App app{"drilos: DEM-2PFV shrinkage calibration pipeline"};
   app.require_subcommand(1);
   auto* run = app.add_subcommand("run", "run (or resume) the two-stage pipeline of a preset");

@@ -12,8 +12,11 @@
 #include "drilos/core/version.hpp"
 #include "drilos/pipeline/stages.hpp"
 #include "drilos/pipeline/sweep.hpp"
+#include "drilos/pipeline/sweep_mpi.hpp"
 
 int main(int argc, char** argv) {
+  drilos::pipeline::mpi::Session mpi(argc, argv);  // under mpirun: ranks > 0 run shares of the sweeps
+  if (!mpi.root()) return mpi.serve();
   CLI::App app{"drilos-sweep: drainage simulations over drawn micro parameters → sweep.h5"};
   std::string packing_path, config = "demo", out = "sweep", material;
   int jobs = -1;

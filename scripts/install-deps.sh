@@ -1,9 +1,11 @@
 #!/bin/sh
 # Installs the Debian packages drilos needs; does nothing when they are all present.
-# Idempotent: safe to run before every build.
+# Idempotent: safe to run before every build. OpenMPI (libopenmpi-dev, openmpi-bin) is optional
+# for the product (multi-node sweeps); installed here so CI builds and tests the MPI path.
 set -eu
 pkgs="g++ cmake ninja-build pkg-config libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-libnlopt-cxx-dev libhdf5-dev libgtest-dev libcli11-dev libtomlplusplus-dev libomp-dev"
+libnlopt-cxx-dev libhdf5-dev libgtest-dev libcli11-dev libtomlplusplus-dev libomp-dev
+libopenmpi-dev openmpi-bin"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

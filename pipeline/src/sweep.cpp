@@ -24,6 +24,7 @@
 #include "drilos/base/random.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/calib/two_segment.hpp"
+#include "drilos/pipeline/sweep_mpi.hpp"
 
 namespace drilos::pipeline {
 
@@ -377,7 +378,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   const std::size_t n = draws.size();
   std::vector<SimulationRecord> records(n);
   std::vector<char> done(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n && options.assigned == nullptr; ++i) {
     const auto path = runs_dir / run_file_name(static_cast<std::int64_t>(i));
     if (!std::filesystem::exists(path)) continue;
     records[i] = read_run_file(path, identity);
@@ -390,6 +391,8 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
     if (!done[i]) todo.push_back(i);
   if (options.stop_after >= 0 && todo.size() > static_cast<std::size_t>(options.stop_after))
     todo.resize(static_cast<std::size_t>(options.stop_after));
+  // MPI: rank 0 shares the remaining draws out over the ranks (sweep_mpi.cpp)
+  todo = options.assigned ? *options.assigned : mpi::share_draws(todo, sim, s, identity, options);
 
   // Workers: an atomic counter over the remaining draws; each run file is written at once
   int jobs = s.jobs > 0 ? s.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -436,11 +439,24 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  const std::int64_t n_run_elsewhere = options.assigned ? 0 : mpi::collect_shares(errors);
   if (!errors.empty()) throw Error(errors.front());
+  if (options.assigned) {
+    SweepResult share;
+    share.n_run_now = finished.load();
+    return share;
+  }
+  // The other ranks' simulations, from their run files
+  for (std::size_t i = 0; i < n && mpi::size() > 1; ++i) {
+    const auto path = runs_dir / run_file_name(static_cast<std::int64_t>(i));
+    if (done[i] || !std::filesystem::exists(path)) continue;
+    records[i] = read_run_file(path, identity);
+    done[i] = 1;
+  }
 
   // Assemble sweep.h5 when every draw is finished
   SweepResult result;
-  result.n_run_now = finished.load();
+  result.n_run_now = finished.load() + n_run_elsewhere;
   for (std::size_t i = 0; i < n; ++i) {
     if (!done[i]) continue;
     if (records[i].status == RunStatus::ok) ++result.n_ok;

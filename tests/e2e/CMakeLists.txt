@@ -160,3 +160,33 @@ set_tests_properties(pipeline.error_missing_packing PROPERTIES
 add_test(NAME pipeline.error_unknown_stage
   COMMAND sh -c "$<TARGET_FILE:drilos> run --preset ci --only fit --out '${PIPE_OUT}/bad4'; echo rc=$?")
 set_tests_properties(pipeline.error_unknown_stage PROPERTIES PASS_REGULAR_EXPRESSION "error: .*--only.*'fit'.*rc=1")
+
+# Multi-node sweeps on MPI (sweep_mpi.hpp): `mpirun -np 2 --oversubscribe` against the thread
+# pool (--jobs 2), byte for byte, on the ci settings; a job stopped part-way resumes with
+# another number of ranks; `drilos run` under mpirun gives the thread pool's files.
+# Skipped, with a message, where CMake found no MPI.
+set(MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/mpi)
+if(DRILOS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  # mpirun refuses root unless told; --oversubscribe: more ranks than cores is fine here
+  set(MPIRUN "R=; [ \"$(id -u)\" = 0 ] && R=--allow-run-as-root; '${MPIEXEC_EXECUTABLE}' $R --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
+  set(SWEEP_ARGS "'${PIPE_DATA}/fcc_small.txt' --config ci -n 6 --quiet")
+  add_test(NAME pipeline.mpi_sweep_on_two_ranks_equals_thread_pool
+    COMMAND sh -c "rm -rf '${MPI_OUT}/pool' '${MPI_OUT}/ranks' && $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 2 --out '${MPI_OUT}/pool' && ${MPIRUN} 2 $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 1 --out '${MPI_OUT}/ranks' && cmp '${MPI_OUT}/pool/sweep.h5' '${MPI_OUT}/ranks/sweep.h5' && echo identical")
+  set_tests_properties(pipeline.mpi_sweep_on_two_ranks_equals_thread_pool PROPERTIES TIMEOUT 120
+    FIXTURES_SETUP mpi_pool PASS_REGULAR_EXPRESSION "6/6 finished \\(6 now\\).*6/6 finished \\(6 now\\).*identical")
+  add_test(NAME pipeline.mpi_sweep_stopped_on_two_ranks_resumes_on_three
+    COMMAND sh -c "rm -rf '${MPI_OUT}/resume' && ${MPIRUN} 2 $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 1 --stop-after 3 --out '${MPI_OUT}/resume' && test ! -e '${MPI_OUT}/resume/sweep.h5' && ${MPIRUN} 3 $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 1 --out '${MPI_OUT}/resume' && cmp '${MPI_OUT}/pool/sweep.h5' '${MPI_OUT}/resume/sweep.h5' && echo identical")
+  set_tests_properties(pipeline.mpi_sweep_stopped_on_two_ranks_resumes_on_three PROPERTIES TIMEOUT 120
+    FIXTURES_REQUIRED mpi_pool PASS_REGULAR_EXPRESSION "3/6 finished \\(3 now\\).*incomplete.*6/6 finished \\(3 now\\).*identical")
+  # The whole ci chain: two ranks of one job each against the thread pool with two jobs
+  # (both with the relative --out run, from two folders: the files record their paths)
+  set(CI_FILES "packing.h5 packing_coated.h5 matrix/sweep/sweep.h5 coated/sweep/sweep.h5 matrix/forest.h5 coated/forest.h5 matrix/calibration.toml coated/calibration.toml")
+  add_test(NAME pipeline.mpi_run_ci_on_two_ranks_equals_thread_pool
+    COMMAND sh -c "rm -rf '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && mkdir -p '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && cd '${MPI_OUT}/run_pool' && $<TARGET_FILE:drilos> run --preset ci --jobs 2 --out run --quiet >/dev/null && cd '${MPI_OUT}/run_ranks' && ${MPIRUN} 2 $<TARGET_FILE:drilos> run --preset ci --jobs 1 --out run --quiet && for f in ${CI_FILES}; do cmp '${MPI_OUT}/run_pool/run/'$f '${MPI_OUT}/run_ranks/run/'$f || exit 1; done && echo identical")
+  set_tests_properties(pipeline.mpi_run_ci_on_two_ranks_equals_thread_pool PROPERTIES TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "coated sweep: [0-9]+ ok.*report: .*identical")
+else()
+  add_test(NAME pipeline.mpi_skipped
+    COMMAND sh -c "echo 'MPI not installed (libopenmpi-dev, openmpi-bin; sh scripts/install-deps.sh): the MPI sweep tests are skipped'; exit 77")
+  set_tests_properties(pipeline.mpi_skipped PROPERTIES SKIP_RETURN_CODE 77)
+endif()

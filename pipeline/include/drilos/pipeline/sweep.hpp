@@ -123,6 +123,8 @@ struct SweepOptions {
   std::string packing_source;               // provenance
   std::int64_t stop_after = -1;             // ≥ 0: stop after this many new simulations (tests)
   bool quiet = true;                        // progress lines on stderr when false
+  // MPI rank > 0 (sweep_mpi.cpp): run exactly these draws, no resume scan, no sweep.h5
+  const std::vector<std::size_t>* assigned = nullptr;
 };
 
 struct SweepResult {
