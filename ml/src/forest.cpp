@@ -10,6 +10,7 @@
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
+#include "huge_pages.hpp"
 #include "tree_builder.hpp"
 
 namespace drilos::ml {
@@ -149,8 +150,8 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   if (n_leaf_values > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
       n_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     fail("forest", "size", std::to_string(n_nodes) + " nodes", "< 2^31 nodes and leaf values");
-  forest.nodes_.reserve(n_nodes);
-  forest.leaf_values_.reserve(n_leaf_values);
+  detail::clear_and_reserve_huge(forest.nodes_, n_nodes);
+  detail::clear_and_reserve_huge(forest.leaf_values_, n_leaf_values);
   forest.tree_begin_.push_back(0);
   for (const auto& gt : grown) {
     const auto leaf_base = static_cast<std::int32_t>(forest.leaf_values_.size());

@@ -11,6 +11,7 @@
 
 #include "drilos/base/error.hpp"
 #include "drilos/ml/forest.hpp"
+#include "huge_pages.hpp"
 
 namespace drilos::ml {
 namespace {
@@ -125,15 +126,22 @@ void Forest::prepare() {
   };
 
   // Descent layout: breadth-first per tree, self-looping leaves
-  walk_nodes_.assign(nodes_.size(), Node{});
+  detail::clear_and_reserve_huge(walk_nodes_, nodes_.size());
+  walk_nodes_.resize(nodes_.size());
   walk_leaf_value_.clear();
   walk_leaf_offset_.clear();
   leaf_fixed_.clear();
   if (k == 1) {
-    walk_leaf_value_.assign(nodes_.size(), 0.0);
-    if (exact_sums_) leaf_fixed_.assign(nodes_.size(), 0);
+    detail::clear_and_reserve_huge(walk_leaf_value_, nodes_.size());
+    walk_leaf_value_.resize(nodes_.size(), 0.0);
+    if (exact_sums_) {
+      detail::clear_and_reserve_huge(leaf_fixed_, nodes_.size());
+      leaf_fixed_.resize(nodes_.size(), 0);
+    }
   } else {
-    walk_leaf_offset_.assign(nodes_.size(), 0);
+    detail::clear_and_reserve_huge(walk_leaf_offset_, nodes_.size());
+    walk_leaf_offset_.resize(nodes_.size(), 0);
+    if (exact_sums_) detail::clear_and_reserve_huge(leaf_fixed_, leaf_values_.size());
     if (exact_sums_)
       for (std::size_t i = 0; i < leaf_values_.size(); ++i)
         leaf_fixed_.push_back(to_fixed(leaf_values_[i], static_cast<int>(i % k)));

@@ -180,9 +180,10 @@ if(DRILOS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
     FIXTURES_REQUIRED mpi_pool PASS_REGULAR_EXPRESSION "3/6 finished \\(3 now\\).*incomplete.*6/6 finished \\(3 now\\).*identical")
   # The whole ci chain: two ranks of one job each against the thread pool with two jobs
   # (both with the relative --out run, from two folders: the files record their paths)
-  set(CI_FILES "packing.h5 packing_coated.h5 matrix/sweep/sweep.h5 coated/sweep/sweep.h5 matrix/forest.h5 coated/forest.h5 matrix/calibration.toml coated/calibration.toml")
+  # (calibration.toml records the calibration's wall time: compared without that line)
+  set(CI_FILES "packing.h5 packing_coated.h5 matrix/sweep/sweep.h5 coated/sweep/sweep.h5 matrix/forest.h5 coated/forest.h5 matrix/calibrated_micro.toml")
   add_test(NAME pipeline.mpi_run_ci_on_two_ranks_equals_thread_pool
-    COMMAND sh -c "rm -rf '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && mkdir -p '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && cd '${MPI_OUT}/run_pool' && $<TARGET_FILE:drilos> run --preset ci --jobs 2 --out run --quiet >/dev/null && cd '${MPI_OUT}/run_ranks' && ${MPIRUN} 2 $<TARGET_FILE:drilos> run --preset ci --jobs 1 --out run --quiet && for f in ${CI_FILES}; do cmp '${MPI_OUT}/run_pool/run/'$f '${MPI_OUT}/run_ranks/run/'$f || exit 1; done && echo identical")
+    COMMAND sh -c "rm -rf '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && mkdir -p '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && cd '${MPI_OUT}/run_pool' && $<TARGET_FILE:drilos> run --preset ci --jobs 2 --out run --quiet >/dev/null && cd '${MPI_OUT}/run_ranks' && ${MPIRUN} 2 $<TARGET_FILE:drilos> run --preset ci --jobs 1 --out run --quiet && for f in ${CI_FILES}; do cmp '${MPI_OUT}/run_pool/run/'$f '${MPI_OUT}/run_ranks/run/'$f || exit 1; done && for s in matrix coated; do for d in run_pool run_ranks; do grep -v '^seconds = ' '${MPI_OUT}/'$d/run/$s/calibration.toml > '${MPI_OUT}/'$d.$s.toml; done; cmp '${MPI_OUT}/run_pool.'$s.toml '${MPI_OUT}/run_ranks.'$s.toml || exit 1; done && echo identical")
   set_tests_properties(pipeline.mpi_run_ci_on_two_ranks_equals_thread_pool PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "coated sweep: [0-9]+ ok.*report: .*identical")
 else()
