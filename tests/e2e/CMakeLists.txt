@@ -168,7 +168,9 @@ set_tests_properties(pipeline.error_unknown_stage PROPERTIES PASS_REGULAR_EXPRES
 set(MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/mpi)
 if(DRILOS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
   # mpirun refuses root unless told; --oversubscribe: more ranks than cores is fine here
-  set(MPIRUN "R=; [ \"$(id -u)\" = 0 ] && R=--allow-run-as-root; '${MPIEXEC_EXECUTABLE}' $R --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
+  set(MPIROOT "R=; [ \"$(id -u)\" = 0 ] && R=--allow-run-as-root;")
+  set(MPIEXEC "'${MPIEXEC_EXECUTABLE}' $R --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
+  set(MPIRUN "${MPIROOT} ${MPIEXEC}")
   set(SWEEP_ARGS "'${PIPE_DATA}/fcc_small.txt' --config ci -n 6 --quiet")
   add_test(NAME pipeline.mpi_sweep_on_two_ranks_equals_thread_pool
     COMMAND sh -c "rm -rf '${MPI_OUT}/pool' '${MPI_OUT}/ranks' && $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 2 --out '${MPI_OUT}/pool' && ${MPIRUN} 2 $<TARGET_FILE:drilos-sweep> ${SWEEP_ARGS} --jobs 1 --out '${MPI_OUT}/ranks' && cmp '${MPI_OUT}/pool/sweep.h5' '${MPI_OUT}/ranks/sweep.h5' && echo identical")
@@ -186,6 +188,11 @@ if(DRILOS_HAVE_MPI AND MPIEXEC_EXECUTABLE)
     COMMAND sh -c "rm -rf '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && mkdir -p '${MPI_OUT}/run_pool' '${MPI_OUT}/run_ranks' && cd '${MPI_OUT}/run_pool' && $<TARGET_FILE:drilos> run --preset ci --jobs 2 --out run --quiet >/dev/null && cd '${MPI_OUT}/run_ranks' && ${MPIRUN} 2 $<TARGET_FILE:drilos> run --preset ci --jobs 1 --out run --quiet && for f in ${CI_FILES}; do cmp '${MPI_OUT}/run_pool/run/'$f '${MPI_OUT}/run_ranks/run/'$f || exit 1; done && for s in matrix coated; do for d in run_pool run_ranks; do grep -v '^seconds = ' '${MPI_OUT}/'$d/run/$s/calibration.toml > '${MPI_OUT}/'$d.$s.toml; done; cmp '${MPI_OUT}/run_pool.'$s.toml '${MPI_OUT}/run_ranks.'$s.toml || exit 1; done && echo identical")
   set_tests_properties(pipeline.mpi_run_ci_on_two_ranks_equals_thread_pool PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "coated sweep: [0-9]+ ok.*report: .*identical")
+  # An error on rank 0 (no packing) ends every rank: exit 1 with the message, no hang
+  add_test(NAME pipeline.mpi_error_on_rank_zero_ends_all_ranks
+    COMMAND sh -c "${MPIROOT} timeout 120 ${MPIEXEC} 2 $<TARGET_FILE:drilos-sweep> '${MPI_OUT}/no_such_packing.h5' --config ci --out '${MPI_OUT}/bad'; echo rc=$?")
+  set_tests_properties(pipeline.mpi_error_on_rank_zero_ends_all_ranks PROPERTIES TIMEOUT 150
+    PASS_REGULAR_EXPRESSION "error: .*no_such_packing.h5.*no such file.*rc=1")
 else()
   add_test(NAME pipeline.mpi_skipped
     COMMAND sh -c "echo 'MPI not installed (libopenmpi-dev, openmpi-bin; sh scripts/install-deps.sh): the MPI sweep tests are skipped'; exit 77")
