@@ -10,6 +10,7 @@
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
+#include "huge_pages.hpp"
 #include "tree_builder.hpp"
 
 namespace drilos::ml {
@@ -128,12 +129,16 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   // MultiOutputRegressor does with an integer random_state (same bootstrap per output)
   const int n_tasks = n_groups * s.n_trees;
   std::vector<detail::GrownTree> grown(static_cast<std::size_t>(n_tasks));
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_for(s.n_threads))
-  for (int task = 0; task < n_tasks; ++task) {
-    const int g = task / s.n_trees;
-    const int t = task % s.n_trees;
-    detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
-    grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)));
+#pragma omp parallel num_threads(threads_for(s.n_threads))
+  {
+    const auto ws = detail::make_workspace();  // scratch reused by this thread's trees
+#pragma omp for schedule(dynamic, 1)
+    for (int task = 0; task < n_tasks; ++task) {
+      const int g = task / s.n_trees;
+      const int t = task % s.n_trees;
+      detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
+      grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)), *ws);
+    }
   }
 
   // Concatenate into flat arrays (task order, independent of the thread count)
@@ -145,8 +150,8 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   if (n_leaf_values > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
       n_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     fail("forest", "size", std::to_string(n_nodes) + " nodes", "< 2^31 nodes and leaf values");
-  forest.nodes_.reserve(n_nodes);
-  forest.leaf_values_.reserve(n_leaf_values);
+  detail::clear_and_reserve_huge(forest.nodes_, n_nodes);
+  detail::clear_and_reserve_huge(forest.leaf_values_, n_leaf_values);
   forest.tree_begin_.push_back(0);
   for (const auto& gt : grown) {
     const auto leaf_base = static_cast<std::int32_t>(forest.leaf_values_.size());

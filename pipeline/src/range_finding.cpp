@@ -72,7 +72,7 @@ void write_result(const std::filesystem::path& path, const RangeFindingResult& r
   static const char* kNames[3] = {"a", "b", "c"};
   std::ostringstream o;
   o << "# Range finding of the " << material_name(material) << " micro parameters before the sweep\n";
-  o << "# (drilos run, docs/pipeline.md § ranges). Probes: corners and centre of each round's ranges.\n";
+  o << "# (drilos run, docs/pipe.md § ranges). Probes: corners and centre of each round's ranges.\n";
   o << "reached = " << (r.reached ? "true" : "false") << "      # every target (mean ± se) inside the probes' span\n";
   o << "at_limits = " << (r.at_limits ? "true" : "false") << "\n";
   o << "rounds = " << r.rounds << "\n";

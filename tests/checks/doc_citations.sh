@@ -21,16 +21,7 @@ export LC_ALL=C
 # Files whose stale citations are being fixed elsewhere (the lead rewrites them on main):
 # the old page names are tolerated there, the docs/ citations still checked. Remove a line
 # once its file cites docs/.
-pending='core/src/coupling/drainage_run.cpp
-core/include/drilos/core/drainage_run.hpp
-core/src/coupling/observe.hpp
-core/src/coupling/observe.cpp
-core/src/coupling/observables_surface.cpp
-core/src/coupling/run_file.cpp
-core/src/coupling/run_file.hpp
-core/src/coupling/simulation_settings.cpp
-core/src/drainage/invasion.cpp
-core/include/drilos/core/drainage.hpp'
+pending=''
 
 # Stale page names.
 stale='(PHYSICS(\.md)? ?§|README\.[a-z]+\.md|README(\.md)? ?§)'

@@ -1,5 +1,5 @@
 // Observables of the sample as a solid: the laser-line height of the top surface
-// (PHYSICS §6, paper §2.5) and the porosity of a box with the spheres clipped at its faces.
+// (docs/physics.md §6, paper §2.5) and the porosity of a box with the spheres clipped at its faces.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -316,7 +316,7 @@ PorosityResult porosity_in_box(std::span<const Vec3> position, std::span<const d
   require(size.minCoeff() > 0.0, "porosity_in_box: box has a non-positive side, expected hi > lo");
   PorosityResult out;
   out.box_volume = size.prod();
-  // Σ clipped sphere volumes (overlaps between spheres neglected, PHYSICS §1)
+  // Σ clipped sphere volumes (overlaps between spheres neglected, docs/physics.md §1)
   double solid = 0.0;
   for (std::size_t k = 0; k < radius.size(); ++k)
     solid += sphere_volume_in_box(position[k], radius[k], lo, hi);

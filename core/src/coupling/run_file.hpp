@@ -1,5 +1,5 @@
 #pragma once
-// run.h5, curve.csv and checkpoint.h5 of a drainage run (layouts in README.coupling.md).
+// run.h5, curve.csv and checkpoint.h5 of a drainage run (layouts in docs/formats.md §3).
 #include <array>
 #include <cstdint>
 #include <filesystem>

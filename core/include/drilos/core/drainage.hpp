@@ -1,5 +1,5 @@
 #pragma once
-// Quasi-static drainage with trapping of both phases (seed paper §2.2, PHYSICS §4): air at
+// Quasi-static drainage with trapping of both phases (seed paper §2.2, docs/physics.md §4): air at
 // pressure 0 enters from a set of box faces (default the top, zmax; the sand-box sample also
 // has its four sides in the air), water at −pc leaves through another set (default the
 // bottom, zmin). At each capillary pressure pc, air invades every water

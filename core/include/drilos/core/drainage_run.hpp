@@ -1,5 +1,5 @@
 #pragma once
-// The coupled DEM–2PFV drainage run (seed paper §2.2, PHYSICS §4–6): for each capillary
+// The coupled DEM–2PFV drainage run (seed paper §2.2, docs/physics.md §4–6): for each capillary
 // pressure step,
 //   invade (with trapping) → fluid forces (pore pressures, menisci, pendular bridges) into
 //   State::external_force → equilibrate (DEM) → re-triangulate the moved packing →
@@ -7,7 +7,7 @@
 // `rigid` skips the DEM (and the re-triangulation: nothing moves): the pure-invasion pc–Sw
 // curve of any packing.
 //
-// Outputs in `out_dir` (layouts in README.coupling.md), all written atomically after every
+// Outputs in `out_dir` (layouts in docs/formats.md §3), all written atomically after every
 // pressure step: run.h5 (per-step observables, per-run throat distribution, provenance),
 // curve.csv (one line per step, units in the header), checkpoint.h5 (DEM state, drainage
 // state, finished steps), and optional ParaView frames frames/particles_NNNN.vtp,
@@ -67,7 +67,7 @@ std::string strain_name(StrainObservable o);
 struct SimulationSettings {
   // Invasion: γ [N/m], pc steps [Pa] (default 50 … 10 000 in 50 Pa steps), reservoir faces
   DrainageSettings drainage;
-  // Mechanical equilibrium after each pressure step (PHYSICS §2)
+  // Mechanical equilibrium after each pressure step (docs/physics.md §2.1)
   double equilibrium_tolerance = 0.01;            // unbalanced-force ratio to reach [-]
   std::int64_t equilibrium_check_interval = 100;  // DEM steps between checks
   std::int64_t equilibrium_max_steps = 100'000;   // step cap per pressure step
@@ -76,7 +76,7 @@ struct SimulationSettings {
   // a grain knocked loose and still driven by a fluid force is not in equilibrium, whatever
   // the mean says (the mean criterion alone let such grains fly off). inf: no bound.
   double equilibrium_max_force_ratio = 1.0;
-  // Fluid forces follow the grains (improves on PHYSICS §5 / YADE, which hold them constant
+  // Fluid forces follow the grains (improves on docs/physics.md §5.3 / YADE, which hold them constant
   // through the equilibration): when, at an equilibrium check, a particle has moved more than
   // this fraction of its radius since the pore network was built, the network is rebuilt
   // from the current positions (without throat radii), phases are transferred and the fluid
@@ -92,16 +92,16 @@ struct SimulationSettings {
   // (PoreNetworkSettings::wall_throat_radius): ms_p (exact for a flat wall) or inscribed
   // (YADE's choice; for comparisons with YADE). TOML [drainage] wall_throat_radius.
   WallThroatRadius wall_throat_radius = WallThroatRadius::ms_p;
-  // Pendular bridges at contacts whose surrounding pores have all drained (PHYSICS §5)
+  // Pendular bridges at contacts whose surrounding pores have all drained (docs/physics.md §5.3)
   bool bridges = true;
   BridgeLaw bridge_law = BridgeLaw::laplace_young;
   // Micro parameters, index = material id (kMatrix, kCoating); DEM numerics
   std::vector<MaterialParams> materials = {MaterialParams{}, MaterialParams{}};
   DemSettings dem = coupled_dem_settings();
-  // Observables (PHYSICS §6); the costly ones can be switched off
+  // Observables (docs/physics.md §6); the costly ones can be switched off
   int laser_points = 640;       // points of the virtual laser line [-]
   // Parallel laser lines across the top, evenly spaced in y, their points averaged together
-  // [-]. 1 = the experiment's single line through the centre (PHYSICS §6). A small sample
+  // [-]. 1 = the experiment's single line through the centre (docs/physics.md §6). A small sample
   // (a few aggregates across) has so few grains under one line that one grain moving
   // under or out of it shifts the mean by ~1e-3 of the height; more lines sample the
   // whole surface.
@@ -238,7 +238,7 @@ RunResult run_drainage(const Packing& packing, const SimulationSettings& setting
 // ---------------------------------------------------------------------------------------
 
 // Pairs (i < j) of particles joined by a Delaunay edge all of whose incident pores hold
-// air: candidates for pendular bridges (PHYSICS §5). Edges to box faces are left out.
+// air: candidates for pendular bridges (docs/physics.md §5.3). Edges to box faces are left out.
 void dry_edges(const PoreNetwork& network, const std::vector<std::uint8_t>& phase,
                std::vector<std::array<std::int32_t, 2>>& out);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Range finding before a sweep (docs/pipeline.md § ranges): the paper's micro-parameter
+// Range finding before a sweep (docs/pipe.md § ranges): the paper's micro-parameter
 // ranges need not contain the measured response of our packings. Before the sweep, the
 // corners and the centre of the ranges are simulated (5 probes); if a target macro parameter
 // (mean ± se of a, b or c) lies outside the span of the probes' responses, both ranges are
