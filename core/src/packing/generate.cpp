@@ -42,6 +42,7 @@ enum Stream : std::uint64_t {
   kStreamMatrixBonds = 5,
   kStreamCoating = 6,
   kStreamCoatingBonds = 7,
+  kStreamInterfaceBonds = 8,
 };
 
 constexpr double kLooseFraction = 0.25;  // [-] solid fraction of the random initial placements
@@ -344,9 +345,23 @@ Packing generate_coated(const PackingSettings& s, const Packing& matrix) {
     b.j += offset;
     p.bonds.push_back(b);
   }
+  // Interface bonds: matrix grain i and coating grain j within the bond gap, if asked for
+  std::size_t n_interface = 0;
+  if (c.bond_interface) {
+    const double norm = 1.0 / std::tgamma(1.0 + 1.0 / s.weibull_shape);
+    Rng rng(derive_seed(s.seed, kStreamInterfaceBonds));
+    detail::for_each_near_pair(p.position, p.radius, s.bond_gap, [&](std::size_t i, std::size_t j) {
+      if ((p.material[i] == kCoating) == (p.material[j] == kCoating)) return;
+      p.bonds.push_back(PackingBond{.i = static_cast<std::int32_t>(std::min(i, j)),
+                                    .j = static_cast<std::int32_t>(std::max(i, j)),
+                                    .strength_factor = rng.weibull(s.weibull_shape) * norm});
+      ++n_interface;
+    });
+  }  // appended after the matrix and slab bonds, which keep their order
   std::ostringstream d;
   d << "coated: " << matrix.description << "; on a coating slab of " << n_coat << " primaries, "
-    << c.thickness << " m thick at the bottom (z = 0), largest overlap " << overlap << " x radius";
+    << c.thickness << " m thick at the bottom (z = 0), largest overlap " << overlap << " x radius, "
+    << n_interface << " interface bonds";
   p.description = d.str();
   return p;
 }

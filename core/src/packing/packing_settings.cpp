@@ -85,6 +85,7 @@ PackingSettings read_packing_settings(const ConfigTable& t) {
   s.coating.thickness = positive(c, "thickness", d.coating.thickness);
   s.coating.primary_diameter = positive(c, "primary_diameter", d.coating.primary_diameter);
   s.coating.porosity = fraction_open(c, "porosity", d.coating.porosity);
+  s.coating.bond_interface = c.get<bool>("bond_interface", d.coating.bond_interface);
   if (s.coating.primary_diameter > s.coating.thickness)
     c.fail("primary_diameter", num(s.coating.primary_diameter),
            "at most the thickness = " + num(s.coating.thickness));
@@ -120,6 +121,7 @@ std::string packing_settings_toml(const PackingSettings& s) {
     << "thickness = " << num(s.coating.thickness) << "\n"
     << "primary_diameter = " << num(s.coating.primary_diameter) << "\n"
     << "porosity = " << num(s.coating.porosity) << "\n"
+    << "bond_interface = " << (s.coating.bond_interface ? "true" : "false") << "\n"
     << "[packing.compaction]\n"
     << "overlap_tolerance = " << num(s.compaction.overlap_tolerance) << "\n"
     << "final_overlap_tolerance = " << num(s.compaction.final_overlap_tolerance) << "\n"

@@ -142,36 +142,46 @@ TEST(CoatedPacking, CoatingSlabLiesAtTheBottomWithItsOwnPorosity) {
   }
 }
 
-TEST(Bonds, OnlyAndAllPairsWithinOneAggregateOrTheCoatingWithinTheGap) {
-  const PackingSettings s = tiny();
-  const Packing p = generate_coated(s, generate_matrix(s));
-  std::set<std::pair<int, int>> bonded;
-  for (const auto& b : p.bonds) {
-    ASSERT_LT(b.i, b.j);
-    bonded.insert({b.i, b.j});
-    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
-    ASSERT_EQ(p.material[i], p.material[j]) << "bond across materials";
-    if (p.material[i] == kMatrix) {
-      ASSERT_EQ(p.aggregate[i], p.aggregate[j]) << "bond across aggregates";
-    }
-    EXPECT_GT(b.strength_factor, 0.0);
-  }
-  EXPECT_EQ(bonded.size(), p.bonds.size()) << "duplicate bond";
-  // Brute force: every eligible pair within the gap is bonded, no other
-  std::size_t eligible = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const bool same = p.material[i] == kCoating ? p.material[j] == kCoating
-                                                  : p.material[j] == kMatrix && p.aggregate[i] == p.aggregate[j];
-      const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
-      const bool near = gap <= s.bond_gap * std::min(p.radius[i], p.radius[j]);
-      if (same && near) {
-        ++eligible;
-        EXPECT_TRUE(bonded.count({static_cast<int>(i), static_cast<int>(j)})) << i << " " << j;
+TEST(Bonds, OnlyAndAllPairsWithinOneAggregateTheCoatingOrTheInterfaceWithinTheGap) {
+  for (const bool interface : {true, false}) {
+    PackingSettings s = tiny();
+    s.coating.bond_interface = interface;
+    const Packing p = generate_coated(s, generate_matrix(s));
+    std::set<std::pair<int, int>> bonded;
+    for (const auto& b : p.bonds) {
+      ASSERT_LT(b.i, b.j);
+      bonded.insert({b.i, b.j});
+      const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
+      if (!interface) {
+        ASSERT_EQ(p.material[i], p.material[j]) << "bond across materials";
       }
+      if (p.material[i] == kMatrix && p.material[j] == kMatrix) {
+        ASSERT_EQ(p.aggregate[i], p.aggregate[j]) << "bond across aggregates";
+      }
+      EXPECT_GT(b.strength_factor, 0.0);
     }
-  EXPECT_EQ(eligible, p.bonds.size());
-  EXPECT_EQ(summarize(p).n_bonds_across, 0u);
+    EXPECT_EQ(bonded.size(), p.bonds.size()) << "duplicate bond";
+    // Brute force: every eligible pair within the gap is bonded, no other
+    std::size_t eligible = 0, across = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const bool cross = p.material[i] != p.material[j];
+        const bool same = cross ? interface
+                                : p.material[i] == kCoating || p.aggregate[i] == p.aggregate[j];
+        const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
+        const bool near = gap <= s.bond_gap * std::min(p.radius[i], p.radius[j]);
+        if (same && near) {
+          ++eligible;
+          across += cross ? 1 : 0;
+          EXPECT_TRUE(bonded.count({static_cast<int>(i), static_cast<int>(j)})) << i << " " << j;
+        }
+      }
+    EXPECT_EQ(eligible, p.bonds.size());
+    EXPECT_EQ(summarize(p).n_bonds_across, across);
+    if (interface) {
+      EXPECT_GT(across, 0u) << "the slab touches the matrix: interface bonds expected";
+    }
+  }
 }
 
 TEST(Bonds, WeibullFactorsHaveUnitMeanAndTheShapeOfKOneAndAHalf) {

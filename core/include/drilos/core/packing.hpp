@@ -39,6 +39,12 @@ struct CoatingSettings {
   double thickness = 0.25e-3;        // [m] slab thickness (z); lateral size = the matrix crop
   double primary_diameter = 15e-6;   // [m]
   double porosity = 0.33;            // [-] target porosity of the slab (paper Table 1)
+  // Bond the slab to the matrix it lies against: matrix and coating grains within the bond
+  // gap are bonded (strength: the weaker material's). A burrow-wall coating grows on the
+  // matrix and is cemented to it (paper §2.4: it was split off with a chisel along the
+  // interface); without these bonds the cut aggregates rest loosely on the slab and the
+  // interface layer is the most compliant part of the coated sample (docs/boundary-study.md).
+  bool bond_interface = true;
 };
 
 // Numerics of the geometric compaction (overlap relaxation); not physics.
