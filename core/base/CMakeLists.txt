@@ -3,6 +3,7 @@
 add_library(drilos_base STATIC
   src/error.cpp
   src/atomic_file.cpp
+  src/folder_lock.cpp
   src/h5.cpp
   src/toml_config.cpp)
 add_library(drilos::base ALIAS drilos_base)

@@ -4,18 +4,29 @@
 
 #include <cstring>
 
+#include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 
 namespace drilos::h5 {
 namespace {
 
-// Silences HDF5's own error printing: drilos reports errors itself.
+// Silences HDF5's own error printing (drilos reports errors itself). The library is
+// thread-safe, and its automatic error printing is a per-thread setting: every thread that
+// touches a file (the sweep's workers) turns it off for itself. Before the library starts,
+// its exit handler is switched off: after a failed close (a full disk) HDF5's own cleanup at
+// exit dereferences the half-closed file and crashes; every drilos file is closed by its
+// h5::File, so the handler has nothing left to do.
 void quiet() {
   static const bool once = [] {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    H5dont_atexit();
     return true;
   }();
   (void)once;
+  thread_local const bool quiet_here = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)quiet_here;
 }
 
 struct Handle {  // closes any hid_t with the given closer
@@ -34,8 +45,18 @@ template <> hid_t mem_type<std::int64_t>() { return H5T_NATIVE_INT64; }
 template <> hid_t mem_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
 template <> hid_t mem_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
 
+// A temporary of an AtomicFile (FINAL.tmp.PID) is reported under its final name: the
+// temporary is removed when the error unwinds, the final name is what the user asked for.
+std::string display_name(const std::string& file) {
+  const auto k = file.rfind(".tmp.");
+  if (k == std::string::npos || k + 5 == file.size()) return file;
+  for (std::size_t i = k + 5; i < file.size(); ++i)
+    if (file[i] < '0' || file[i] > '9') return file;
+  return file.substr(0, k);
+}
+
 [[noreturn]] void h5fail(const std::string& file, const std::string& what, const std::string& why) {
-  fail(file, what, why, "");
+  fail(display_name(file), what, why, "");
 }
 
 // Creation property lists without object time stamps: the same content gives the same bytes.
@@ -92,8 +113,8 @@ File File::create(const std::filesystem::path& path) {
   quiet();
   Handle fcpl{untimed_plist(H5P_FILE_CREATE), H5Pclose};
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, H5P_DEFAULT);
-  if (id < 0) h5fail(path.string(), "", "cannot create HDF5 file");
-  return File(id, path.string());
+  if (id < 0) h5fail(path.string(), "", "cannot create HDF5 file (a full disk, a read-only folder?)");
+  return File(id, path.string(), true);
 }
 
 File File::open(const std::filesystem::path& path) {
@@ -108,24 +129,43 @@ File File::open_rw(const std::filesystem::path& path) {
   quiet();
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (id < 0) h5fail(path.string(), "", "cannot open HDF5 file for writing");
-  return File(id, path.string());
+  return File(id, path.string(), true);
 }
 
-File::File(File&& other) noexcept : id_(other.id_), path_(std::move(other.path_)) { other.id_ = -1; }
+File::File(File&& other) noexcept
+    : id_(other.id_), path_(std::move(other.path_)), writable_(other.writable_) {
+  other.id_ = -1;
+}
 File& File::operator=(File&& other) noexcept {
   if (this != &other) {
-    close();
+    close_noexcept();
     id_ = other.id_;
     path_ = std::move(other.path_);
+    writable_ = other.writable_;
     other.id_ = -1;
   }
   return *this;
 }
-File::~File() { close(); }
+File::~File() { close_noexcept(); }
+
+// H5Fclose writes what the library still caches (metadata, the superblock): on a full disk
+// or an I/O error it is where a write fails, so its status is checked, never dropped.
+bool File::close_id() {
+  if (id_ < 0) return true;
+  quiet();
+  const hid_t id = id_;
+  id_ = -1;
+  return H5Fclose(id) >= 0;
+}
 
 void File::close() {
-  if (id_ >= 0) H5Fclose(id_);
-  id_ = -1;
+  if (!close_id() && writable_)
+    h5fail(path_, "", "a failed close: the file is incomplete (is the disk full?)");
+}
+
+void File::close_noexcept() noexcept {
+  if (!close_id() && writable_)
+    note_write_failure(path_, "the HDF5 close failed: is the disk full?");
 }
 
 void File::create_group(const std::string& name) {

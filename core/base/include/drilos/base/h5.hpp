@@ -29,6 +29,10 @@ class File {
   ~File();
 
   const std::string& path() const { return path_; }
+  // Closes the file; for a file opened for writing, a failed close (a full disk: the
+  // library writes its cached metadata here) throws drilos::Error naming the file. The
+  // destructor closes too, and reports such a failure through note_write_failure, so that
+  // an AtomicFile around the file refuses to commit it.
   void close();
 
   // Groups: "a/b/c" creates each missing level; no-op when present.
@@ -70,9 +74,13 @@ class File {
   std::int64_t attr_int(const std::string& object, const std::string& key) const;
 
  private:
-  File(std::int64_t id, std::string path) : id_(id), path_(std::move(path)) {}
+  File(std::int64_t id, std::string path, bool writable = false)
+      : id_(id), path_(std::move(path)), writable_(writable) {}
+  bool close_id();                // false when H5Fclose failed
+  void close_noexcept() noexcept;  // a failed close of a written file: note_write_failure
   std::int64_t id_ = -1;  // hid_t
   std::string path_;
+  bool writable_ = false;
 };
 
 }  // namespace drilos::h5
