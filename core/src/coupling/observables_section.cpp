@@ -72,6 +72,7 @@ SectionResult section_pore_area(std::span<const Vec3> position, std::span<const 
   SectionResult out;
   const double lx = hi.x() - lo.x(), ly = hi.y() - lo.y();
   require(lx > 0.0 && ly > 0.0, "section_pore_area: empty box section, expected hi > lo");
+  (void)check_section_resolution(lo, hi, 0.0, s.pixel, "section_pore_area");  // memory bound
   out.nx = std::max(1, static_cast<int>(std::lround(lx / s.pixel)));
   out.ny = std::max(1, static_cast<int>(std::lround(ly / s.pixel)));
   const int nx = out.nx, ny = out.ny;
@@ -191,6 +192,38 @@ SectionResult section_pore_area(std::span<const Vec3> position, std::span<const 
   out.pore_area = static_cast<double>(n_total - n_solid) * pa;
   out.inter_area = static_cast<double>(n_total - n_solid - n_intra) * pa;
   return out;
+}
+
+}  // namespace drilos::core
+
+namespace drilos::core {
+
+std::string check_section_resolution(const Vec3& lo, const Vec3& hi, double r_min, double pixel,
+                                     const std::string& where) {
+  if (!(pixel > 0.0) || !std::isfinite(pixel))
+    fail(where, "section_pixel", std::to_string(pixel), "a finite pixel > 0 m");
+  const double lx = hi.x() - lo.x(), ly = hi.y() - lo.y();
+  const double nx = std::max(1.0, std::round(lx / pixel)), ny = std::max(1.0, std::round(ly / pixel));
+  char buf[320];
+  if (!(nx * ny <= kMaxSectionPixels)) {
+    const double fit = std::sqrt(lx * ly / kMaxSectionPixels);
+    std::snprintf(buf, sizeof buf,
+                  "a %.3g x %.3g m section at section_pixel = %.3g m: %.3g pixels (%.3g GB)", lx, ly, pixel,
+                  nx * ny, nx * ny * 1e-9);
+    std::string expected = "at most 2^28 pixels: [drainage] section_pixel ≥ ";
+    char f[32];
+    std::snprintf(f, sizeof f, "%.3g m", fit);
+    fail(where, "section observable", buf,
+         expected + f + ", section = false (--no-section), or a packing in metres");
+  }
+  if (r_min > 0.0 && pixel > 0.5 * r_min) {
+    std::snprintf(buf, sizeof buf,
+                  "%s: section_pixel = %.3g m is more than half the smallest radius (%.3g m): the section "
+                  "area resolves the grains by fewer than 2 pixels per radius",
+                  where.c_str(), pixel, r_min);
+    return buf;
+  }
+  return "";
 }
 
 }  // namespace drilos::core

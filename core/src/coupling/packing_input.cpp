@@ -1,22 +1,17 @@
 // Packing input of a drainage run (see packing_input.hpp).
 #include "drilos/core/packing_input.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
 #include "drilos/base/error.hpp"
 #include "drilos/base/hash.hpp"
-
-#if __has_include("drilos/core/packing.hpp")
 #include "drilos/core/packing.hpp"
-#define DRILOS_HAVE_PACKING_IO 1
-#else
-#define DRILOS_HAVE_PACKING_IO 0
-#endif
 
 namespace drilos::core {
 namespace {
@@ -26,87 +21,80 @@ bool is_h5(const std::filesystem::path& p) {
   return e == ".h5" || e == ".hdf5" || e == ".hdf";
 }
 
-#if !DRILOS_HAVE_PACKING_IO
-// Text packing: one sphere per line, "x y z r [material [aggregate]]", '#' comments,
-// whitespace or commas between fields.
-Packing read_text(const std::filesystem::path& path, std::optional<std::pair<Vec3, Vec3>> box) {
-  std::ifstream in(path);
-  if (!in) fail(path.string(), "", "cannot open the file", "a readable packing file");
-  Packing p;
-  std::string line;
-  int n_line = 0;
-  while (std::getline(in, line)) {
-    ++n_line;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    for (char& c : line)
-      if (c == ',' || c == ';' || c == '\t') c = ' ';
-    std::istringstream ls(line);
-    std::vector<double> v;
-    std::string tok;
-    while (ls >> tok) {
-      char* end = nullptr;
-      const double x = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
-        fail(path.string(), "line " + std::to_string(n_line), "'" + tok + "'", "a number");
-      v.push_back(x);
-    }
-    if (v.empty()) continue;
-    if (v.size() < 4 || v.size() > 6)
-      fail(path.string(), "line " + std::to_string(n_line), std::to_string(v.size()) + " fields",
-           "x y z r [material [aggregate]]");
-    if (!(v[3] > 0.0))
-      fail(path.string(), "line " + std::to_string(n_line), "radius " + std::to_string(v[3]), "a radius > 0");
-    p.position.emplace_back(v[0], v[1], v[2]);
-    p.radius.push_back(v[3]);
-    const double mat = v.size() > 4 ? v[4] : 0.0;
-    if (mat != 0.0 && mat != 1.0)
-      fail(path.string(), "line " + std::to_string(n_line), "material " + std::to_string(mat),
-           "0 (matrix) or 1 (coating)");
-    p.material.push_back(static_cast<std::int32_t>(mat));
-    p.aggregate.push_back(v.size() > 5 ? static_cast<std::int32_t>(v[5]) : -1);
-  }
-  if (p.radius.empty()) fail(path.string(), "", "no spheres", "at least one line x y z r");
-  if (box) {
-    p.box_lo = box->first;
-    p.box_hi = box->second;
-  } else {
-    p.box_lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-    p.box_hi = -p.box_lo;
-    for (std::size_t i = 0; i < p.radius.size(); ++i) {
-      p.box_lo = p.box_lo.cwiseMin(p.position[i] - Vec3::Constant(p.radius[i]));
-      p.box_hi = p.box_hi.cwiseMax(p.position[i] + Vec3::Constant(p.radius[i]));
-    }
-  }
-  for (std::size_t i = 0; i < p.radius.size(); ++i)
-    for (int a = 0; a < 3; ++a)
-      if (p.position[i][a] < p.box_lo[a] || p.position[i][a] > p.box_hi[a])
-        fail(path.string(), "sphere " + std::to_string(i + 1), "a centre outside the box",
-             "centres inside the box");
-  p.description = "imported from " + path.filename().string();
-  p.preset = path.string();
-  return p;
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
-#endif
+
+std::string vec(const Vec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v[0], v[1], v[2]);
+  return buf;
+}
 
 }  // namespace
 
+std::vector<std::string> check_packing_geometry(const Packing& p, const std::string& file) {
+  const std::size_t n = p.radius.size();
+  if (n == 0) fail(file, "", "no sphere", "at least one sphere");
+  if (p.position.size() != n) fail(file, "", std::to_string(p.position.size()) + " centres and " + std::to_string(n) + " radii", "one centre per radius");
+  if (!p.box_lo.allFinite() || !p.box_hi.allFinite() || !((p.box_hi.array() > p.box_lo.array()).all()))
+    fail(file, "box", vec(p.box_lo) + " – " + vec(p.box_hi), "finite corners with lo < hi on every axis [m]");
+  const Vec3 extent = p.box_hi - p.box_lo;
+  const double tol = 1e-9 * extent.maxCoeff();
+  double r_min = INFINITY, r_max = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string sphere = "sphere " + std::to_string(i + 1) + " of " + std::to_string(n);
+    if (!p.position[i].allFinite()) fail(file, sphere, "centre " + vec(p.position[i]), "finite coordinates [m]");
+    if (!(p.radius[i] > 0.0) || !std::isfinite(p.radius[i])) fail(file, sphere, "radius " + g(p.radius[i]), "a finite radius > 0 [m]");
+    if (((p.position[i] - p.box_lo).array() < -tol).any() || ((p.box_hi - p.position[i]).array() < -tol).any())
+      fail(file, sphere, "centre " + vec(p.position[i]) + " outside the box " + vec(p.box_lo) + " – " + vec(p.box_hi),
+           "every centre inside the box [m]");
+    if (2.0 * p.radius[i] > extent.minCoeff() * (1.0 + 1e-9))
+      fail(file, sphere, "diameter " + g(2.0 * p.radius[i]) + " m wider than the box (" + g(extent.minCoeff()) + " m)",
+           "spheres smaller than the box");
+    r_min = std::min(r_min, p.radius[i]);
+    r_max = std::max(r_max, p.radius[i]);
+  }
+  // Duplicate centres: neighbours in lexicographic order; two spheres closer than 1e-9 of
+  // the smaller radius have no contact normal and no pore between them
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const Vec3 &pa = p.position[a], &pb = p.position[b];
+    return pa[0] != pb[0] ? pa[0] < pb[0] : pa[1] != pb[1] ? pa[1] < pb[1] : pa[2] < pb[2];
+  });
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::size_t a = order[k - 1], b = order[k];
+    if ((p.position[a] - p.position[b]).norm() <= 1e-9 * std::min(p.radius[a], p.radius[b]))
+      fail(file, "spheres " + std::to_string(std::min(a, b) + 1) + " and " + std::to_string(std::max(a, b) + 1),
+           "the same centre " + vec(p.position[a]), "distinct centres (a sphere listed twice?)");
+  }
+  // Scale: drilos reads SI metres; soil grains are µm to mm
+  std::vector<std::string> warnings;
+  if (r_max > 5e-3 || r_min < 1e-7)
+    warnings.push_back(file + ": particle radii " + g(r_min) + " – " + g(r_max) +
+                       " m, expected grains of 1e-7 – 5e-3 m: drilos reads SI metres (a packing in mm needs "
+                       "a factor 1e-3); capillary entry pressures scale as 2γ/r (" + g(2 * 0.0728 / r_max) + " – " +
+                       g(2 * 0.0728 / r_min) + " Pa here)");
+  return warnings;
+}
+
 Packing load_packing(const std::filesystem::path& path, std::optional<std::pair<Vec3, Vec3>> box) {
   if (!std::filesystem::exists(path)) fail(path.string(), "", "no such file", "a packing file");
-#if DRILOS_HAVE_PACKING_IO
+  Packing p;
   if (is_h5(path)) {
-    Packing p = read_packing_h5(path);
+    p = read_packing_h5(path);
     if (box) {
       p.box_lo = box->first;
       p.box_hi = box->second;
     }
-    return p;
+  } else {
+    p = read_packing_text(path, box);
   }
-  return read_packing_text(path, box);
-#else
-  if (is_h5(path))
-    fail(path.string(), "", "an HDF5 packing", "a text packing: this build lacks the packing module");
-  return read_text(path, box);
-#endif
+  for (const auto& w : check_packing_geometry(p, path.string())) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  return p;
 }
 
 std::string file_hash(const std::filesystem::path& path) {

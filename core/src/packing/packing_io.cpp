@@ -1,4 +1,5 @@
 // Packing files: HDF5 (the pipeline's format, layout in README.pack.md) and plain text.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -172,8 +173,8 @@ Packing read_packing_text(const std::filesystem::path& path, std::optional<std::
     std::vector<std::string> tok;
     for (std::string t; ls >> t;) tok.push_back(t);
     if (tok.empty()) continue;
-    if (tok.size() < 4 || tok.size() > 5)
-      fail(file, where, std::to_string(tok.size()) + " fields", "4 or 5 fields: x y z r [material]");
+    if (tok.size() < 4 || tok.size() > 6)
+      fail(file, where, std::to_string(tok.size()) + " fields", "4 to 6 fields: x y z r [material [aggregate]]");
     double v[4];
     for (int k = 0; k < 4; ++k) {
       const auto& t = tok[static_cast<std::size_t>(k)];
@@ -183,18 +184,28 @@ Packing read_packing_text(const std::filesystem::path& path, std::optional<std::
     }
     if (!(v[3] > 0.0)) fail(file, where, "radius " + tok[3], "a positive radius [m]");
     std::int32_t mat = kMatrix;
-    if (tok.size() == 5) {
+    if (tok.size() >= 5) {
       const auto& t = tok[4];
       const auto res = std::from_chars(t.data(), t.data() + t.size(), mat);
       if (res.ec != std::errc() || res.ptr != t.data() + t.size() || (mat != kMatrix && mat != kCoating))
         fail(file, where, "material '" + t + "'", "0 (matrix) or 1 (coating)");
     }
+    std::int32_t agg = -1;
+    if (tok.size() == 6) {
+      const auto& t = tok[5];
+      const auto res = std::from_chars(t.data(), t.data() + t.size(), agg);
+      if (res.ec != std::errc() || res.ptr != t.data() + t.size() || agg < -1)
+        fail(file, where, "aggregate '" + t + "'", "an aggregate id ≥ 0, or -1 for none");
+    }
     p.position.emplace_back(v[0], v[1], v[2]);
     p.radius.push_back(v[3]);
     p.material.push_back(mat);
-    p.aggregate.push_back(-1);
+    p.aggregate.push_back(agg);
   }
   if (p.size() == 0) fail(file, "", "no sphere", "at least one line x y z r [material]");
+  // Aggregate ids of the file: one aggregate (class coarse, 0) per id up to the largest
+  const std::int32_t max_agg = *std::max_element(p.aggregate.begin(), p.aggregate.end());
+  p.aggregate_class.assign(static_cast<std::size_t>(max_agg + 1), 0);
   if (!box) box = header_box;
   if (box) {
     p.box_lo = box->first;

@@ -314,6 +314,16 @@ SectionResult section_pore_area(std::span<const Vec3> position, std::span<const 
                                 const Vec3& box_hi, const SectionSettings& settings,
                                 SectionWorkspace& workspace);
 
+// The section raster of a box (lo, hi) at `pixel` [m] must fit in memory: more than
+// kMaxSectionPixels pixels (a 256 MiB mask: a box far larger than the paper's sample, or
+// coordinates not in metres) throws a drilos::Error naming `where`, the pixel count and the
+// smallest pixel that fits. section_pore_area checks it too; a run checks it on its packing
+// before the first step. Returns a warning ("" if none) when the pixel exceeds half the
+// smallest radius `r_min` (section discs resolved by fewer than 2 pixels per radius).
+inline constexpr double kMaxSectionPixels = 268435456.0;  // 2^28
+std::string check_section_resolution(const Vec3& box_lo, const Vec3& box_hi, double r_min, double pixel,
+                                     const std::string& where);
+
 // =======================================================================================
 // 7. Throat radius distribution (paper §3.1, Fig. 6)
 // =======================================================================================

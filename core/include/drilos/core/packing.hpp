@@ -123,6 +123,7 @@ Packing read_packing_h5(const std::filesystem::path& path);
 
 // Plain text "x y z r [material [aggregate]]" per line [m]; '#' starts a comment; commas
 // or whitespace separate. Without `box`, the box is the bounding box of the spheres.
+// aggregate: an id ≥ 0 grouping spheres into an aggregate (class coarse), -1 for none.
 // Malformed line, negative or zero radius, unknown material → error naming file and line.
 Packing read_packing_text(const std::filesystem::path& path,
                           std::optional<std::pair<Vec3, Vec3>> box = std::nullopt);
