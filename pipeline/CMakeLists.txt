@@ -8,15 +8,15 @@ function(drilos_add_executable)
 endfunction()
 
 drilos_add_executable(NAME drilos-pack SOURCES pack_main.cpp LIBS drilos::core)
-drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::core)
 # Experiment processing and calibration (calib/)
-drilos_add_executable(NAME drilos-experiment SOURCES experiment_main.cpp LIBS drilos::calib)
-drilos_add_executable(NAME drilos-calibrate SOURCES calibrate_main.cpp LIBS drilos::calib)
-drilos_add_executable(NAME drilos-train SOURCES train_main.cpp LIBS drilos::ml)
+drilos_add_executable(NAME drilos-experiment SOURCES experiment_main.cpp LIBS drilos::calib drilos::core)
+drilos_add_executable(NAME drilos-calibrate SOURCES calibrate_main.cpp LIBS drilos::calib drilos::core)
+drilos_add_executable(NAME drilos-train SOURCES train_main.cpp LIBS drilos::calib drilos::core)
 
 # drilos::pipeline: the stage functions the per-stage mains and `drilos` call in-process
 find_package(Threads REQUIRED)
 add_library(drilos_pipeline STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/identity.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stages.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp)
@@ -25,6 +25,8 @@ target_include_directories(drilos_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(drilos_pipeline PUBLIC drilos::core drilos::ml drilos::calib
   PRIVATE OpenMP::OpenMP_CXX Threads::Threads drilos_warnings)
 
+# drilos-simulate reads a whole preset: the other stages' sections are checked by their owners
+drilos_add_executable(NAME drilos-simulate SOURCES simulate_main.cpp LIBS drilos::pipeline)
 drilos_add_executable(NAME drilos-sweep SOURCES sweep_main.cpp LIBS drilos::pipeline)
 drilos_add_executable(NAME drilos-report SOURCES report_main.cpp LIBS drilos::pipeline)
 drilos_add_executable(NAME drilos SOURCES drilos_main.cpp LIBS drilos::pipeline)

@@ -15,7 +15,10 @@
 #include "drilos/calib/empirical.hpp"
 #include "drilos/calib/forest_surrogate.hpp"
 #include "drilos/calib/inversion.hpp"
+#include "cli_checks.hpp"
 #include "drilos/base/main.hpp"
+#include "drilos/core/version.hpp"
+#include "warnings.hpp"
 
 using namespace drilos::calib;
 
@@ -57,7 +60,7 @@ int run(int argc, char** argv) {
   app.add_option("--local-evals", s.local_max_evals, "evaluation budget of each local stage")->capture_default_str();
   app.add_option("--restarts", s.n_restarts, "local stages from seeded random starts")->capture_default_str();
   app.add_option("--polish", s.n_polish, "restarts from the best point with smaller simplices")->capture_default_str();
-  app.add_option("--seed", s.seed, "seed of NLopt's random stream and the restarts")->capture_default_str();
+  app.add_option("--seed", s.seed, "seed of NLopt's random stream and the restarts")->capture_default_str()->check(drilos::cli::Seed());
   app.add_option("-o,--output", out, "calibration TOML to write")->capture_default_str();
   app.add_option("--json", json_out, "the same as JSON");
   app.add_option("--micro-out", micro_out, "drilos-simulate --micro TOML ([materials.<m>] young, bond_strength)");
@@ -65,6 +68,7 @@ int run(int argc, char** argv) {
   app.add_option("--check", check_specs, "NAME=VALUE: identifiability check at these true parameters");
   app.add_flag("--check-inside", check_inside,
                "identifiability check at 37 % of each range (off DIRECT-L's first sampling grid)");
+  app.set_version_flag("--version", drilos::core::version_string());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -82,6 +86,8 @@ int run(int argc, char** argv) {
     fixed.push_back({name, parse_number(value, "--fix " + name)});
   }
   const Surrogate surrogate = load_forest_surrogate(forest_path);
+  for (const auto& w : drilos::warn::bounds_outside_training(drilos::ml::Forest::load(forest_path), bounds))
+    std::fprintf(stderr, "warning: %s: %s\n", forest_path.c_str(), w.c_str());
   const InversionProblem problem = make_problem(surrogate, bounds, fixed, outputs);
   const auto rows = read_empirical_csv(empirical_path);
   const MacroParameters& emp = find_row(rows, source, treatment, empirical_path);

@@ -1,17 +1,22 @@
 // drilos: the whole pipeline in-process.
 //   drilos run --preset demo --out DIR [--only STAGE] [--jobs N]
 // pack → matrix (sweep → train → calibrate → resimulate) → coated (the same, matrix fixed at
-// its calibrated values) → report; stages whose output exists are skipped (resume).
+// its calibrated values) → report; stages whose output exists and was made from the current
+// settings are skipped (resume).
 #include <chrono>
 #include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
+#include "drilos/base/main.hpp"
 #include "drilos/core/version.hpp"
 #include "drilos/pipeline/stages.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"drilos: DEM-2PFV shrinkage calibration pipeline"};
   app.require_subcommand(1);
   auto* run = app.add_subcommand("run", "run (or resume) the two-stage pipeline of a preset");
@@ -21,21 +26,23 @@ int main(int argc, char** argv) {
   run->add_option("--preset", preset, "preset name (ci, demo, paper) or TOML file")->capture_default_str();
   run->add_option("--out", out, "output folder")->capture_default_str();
   run->add_option("--only", only, "run one stage only: pack, sweep, train, calibrate, resimulate, report");
-  run->add_option("--jobs", jobs, "simulations at a time (overrides [sweep] jobs; 0 = all cores)");
+  run->add_option("--jobs", jobs, "simulations at a time (overrides [sweep] jobs; 0 = all cores)")
+      ->check(drilos::cli::Integer(0, 4096));
   run->add_flag("--quiet", quiet, "no per-simulation progress");
   app.set_version_flag("--version", drilos::core::version_string());
   CLI11_PARSE(app, argc, argv);
-  try {
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto p = drilos::pipeline::load_preset(preset);
-    std::cout << "drilos " << drilos::core::version_string() << ": preset " << preset << " (" << p.path.string()
-              << ") → " << out << "\n";
-    drilos::pipeline::run_pipeline(p, {.out_dir = out, .only = only, .jobs = jobs, .quiet = quiet}, std::cout);
-    std::cout << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-              << " s; report: " << out << "/report.md\n";
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto p = drilos::pipeline::load_preset(preset);
+  std::cout << "drilos " << drilos::core::version_string() << ": preset " << preset << " (" << p.path.string()
+            << ") → " << out << "\n";
+  drilos::pipeline::run_pipeline(p, {.out_dir = out, .only = only, .jobs = jobs, .quiet = quiet}, std::cout);
+  std::cout << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s; report: " << out << "/report.md\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

@@ -12,7 +12,9 @@
 #include "drilos/calib/empirical.hpp"
 #include "drilos/calib/experiment.hpp"
 #include "drilos/calib/synthesis.hpp"
+#include "cli_checks.hpp"
 #include "drilos/base/main.hpp"
+#include "drilos/core/version.hpp"
 
 namespace fs = std::filesystem;
 using namespace drilos::calib;
@@ -51,12 +53,13 @@ int run(int argc, char** argv) {
   app.add_option("--table", table, "synthesis: table of means and se (empirical.csv layout)")->capture_default_str();
   app.add_option("--table-source", table_source, "synthesis: source of the rows to use")->capture_default_str();
   app.add_option("--treatments", treatments, "synthesis: treatments to generate")->delimiter(',')->capture_default_str();
-  app.add_option("--seed", ss.seed, "synthesis: seed of every random choice")->capture_default_str();
+  app.add_option("--seed", ss.seed, "synthesis: seed of every random choice")->capture_default_str()->check(drilos::cli::Seed());
   app.add_option("--n-samples", ss.n_samples, "synthesis: samples per treatment")->capture_default_str();
   app.add_option("--synthetic-clock-offset", ss.clock_offset_s, "synthesis: tensiometer clock offset [s]")
       ->capture_default_str();
   app.add_option("--laser-noise", ss.laser_noise_mm, "synthesis: laser noise sd [mm]")->capture_default_str();
   app.add_option("--max-suction", ss.max_suction_Pa, "synthesis: end of the ramp [Pa]")->capture_default_str();
+  app.set_version_flag("--version", drilos::core::version_string());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

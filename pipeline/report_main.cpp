@@ -4,10 +4,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "drilos/base/main.hpp"
 #include "drilos/core/version.hpp"
 #include "drilos/pipeline/report.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"drilos-report: tables and figures of a pipeline output folder"};
   std::string dir;
   drilos::pipeline::ReportOptions o;
@@ -18,13 +21,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-figures", no_figures, "no figure data or gnuplot");
   app.set_version_flag("--version", drilos::core::version_string());
   CLI11_PARSE(app, argc, argv);
-  try {
-    o.figures = !no_figures;
-    drilos::pipeline::write_report(dir, o, std::cout);
-    std::cout << "wrote " << dir << "/report.md and report.json\n";
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  o.figures = !no_figures;
+  drilos::pipeline::write_report(dir, o, std::cout);
+  std::cout << "wrote " << dir << "/report.md and report.json\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

@@ -11,10 +11,16 @@
 #include <CLI/CLI.hpp>
 
 #include "drilos/base/error.hpp"
+#include "drilos/base/folder_lock.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/core/drainage_run.hpp"
+#include "drilos/core/observables.hpp"
+#include "drilos/core/packing.hpp"
 #include "drilos/core/packing_input.hpp"
+#include "drilos/core/version.hpp"
 #include "drilos/base/main.hpp"
+#include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/sweep.hpp"
 
 namespace {
 
@@ -49,7 +55,8 @@ int run(int argc, char** argv) {
   app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
       ->required();
   app.add_option("--box", box_text, "box of a text packing: x0,y0,z0,x1,y1,z1 [m] (default: bounding box)");
-  app.add_option("--config", config_path, "TOML with [drainage], [dem], [materials.matrix|coating]");
+  app.add_option("--config", config_path,
+                 "TOML with [drainage], [dem], [materials.matrix|coating], or a whole preset (name or file)");
   app.add_option("--micro", micro_path, "TOML with [materials.matrix|coating] young, bond_strength");
   app.add_option("--young", young, "matrix particle stiffness E [Pa]");
   app.add_option("--bond-strength", bond, "matrix bond strength σt [Pa]");
@@ -84,27 +91,46 @@ int run(int argc, char** argv) {
   app.add_flag("--no-tortuosity", no_tort, "skip the tortuosity observable");
   app.add_flag("--no-section", no_section, "skip the section-area observable");
   app.add_flag("--quiet", quiet, "no progress lines");
+  app.set_version_flag("--version", version_string());
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
 
-  // Settings: defaults ← --config ← --micro ← flags
+  // Settings: defaults ← --config ← --micro ← flags. A config may be a whole preset: the
+  // sections of the other stages are read (and so checked) by their owners, then ignored.
   SimulationSettings s;
-  if (!config_path.empty()) {
-    ConfigFile doc = ConfigFile::load(config_path);
+  // The pressure range of the files, key by key, so that a flag replaces one key only
+  struct PcRange {
+    std::optional<double> first, last, step;
+    bool list = false;       // an explicit pc_steps list was given
+    std::string list_source;
+  } range;
+  auto read_settings_file = [&](const std::string& path, bool whole_preset) {
+    ConfigFile doc = ConfigFile::load(path);
     read_simulation_settings(doc, s);
+    if (whole_preset) {
+      (void)read_packing_settings(doc.table("packing"));
+      (void)pipeline::read_sweep_settings(doc.table("sweep"));
+      (void)pipeline::read_train_settings(doc.table("train"));
+      (void)pipeline::read_calibrate_settings(doc.table("calibrate"));
+      (void)pipeline::read_pipeline_settings(doc.table("pipeline"));
+    }
     doc.finish();
-  }
-  if (!micro_path.empty()) {
-    ConfigFile doc = ConfigFile::load(micro_path);
-    read_simulation_settings(doc, s);
-    doc.finish();
-  }
+    pipeline::validate_settings_of(s, path);
+    ConfigFile again = ConfigFile::load(path);
+    const ConfigTable d = again.table("drainage");
+    if (d.has("pc_steps")) range = PcRange{.list = true, .list_source = path};
+    if (d.has("pc_first")) range.first = d.get("pc_first", 0.0), range.list = false;
+    if (d.has("pc_last")) range.last = d.get("pc_last", 0.0), range.list = false;
+    if (d.has("pc_step")) range.step = d.get("pc_step", 0.0), range.list = false;
+  };
+  if (!config_path.empty()) read_settings_file(resolve_preset(config_path).string(), true);
+  if (!micro_path.empty()) read_settings_file(micro_path, false);
   if (young) s.materials[kMatrix].young_Pa = *young;
   if (bond) s.materials[kMatrix].bond_strength_Pa = *bond;
   if (coat_young) s.materials[kCoating].young_Pa = *coat_young;
@@ -115,11 +141,19 @@ int run(int argc, char** argv) {
       fail("command line", "--pc-list", "with --pc-first/--pc-last/--pc-step", "one or the other");
     s.drainage.pc_steps = parse_list(pc_list, "--pc-list");
   } else if (pc_first || pc_last || pc_step) {
-    const double first = pc_first.value_or(50.0), last = pc_last.value_or(10000.0),
-                 step = pc_step.value_or(50.0);
+    if (range.list)
+      fail("command line", pc_first ? "--pc-first" : pc_last ? "--pc-last" : "--pc-step",
+           "a range flag with [drainage] pc_steps, an explicit list, in " + range.list_source,
+           "--pc-list to replace the list, or pc_first/pc_last/pc_step in the file");
+    // Each flag replaces its own key; the others keep the file's value (else the default)
+    const double first = pc_first.value_or(range.first.value_or(50.0));
+    const double last = pc_last.value_or(range.last.value_or(10000.0));
+    const double step = pc_step.value_or(range.step.value_or(50.0));
     if (!(step > 0.0)) fail("command line", "--pc-step", std::to_string(step), "a step > 0 Pa");
+    if (!(first > 0.0)) fail("command line", "--pc-first", std::to_string(first), "a pressure > 0 Pa");
     if (last < first)
-      fail("command line", "--pc-last", std::to_string(last), "≥ --pc-first = " + std::to_string(first));
+      fail("command line", pc_last ? "--pc-last" : "--pc-first",
+           "pc_last " + std::to_string(last) + " below pc_first " + std::to_string(first), "pc_last ≥ pc_first");
     s.drainage.pc_steps = DrainageSettings::default_pc_steps(first, last, step);
   }
   if (air_face) s.drainage.air_face = face_from_name(*air_face, "--air-face");
@@ -151,7 +185,7 @@ int run(int argc, char** argv) {
   if (no_perm) s.permeability = false;
   if (no_tort) s.tortuosity = false;
   if (no_section) s.section = false;
-  validate(s);
+  pipeline::validate_settings_of(s, "command line");
 
   // Packing
   std::optional<std::pair<Vec3, Vec3>> box;
@@ -161,6 +195,8 @@ int run(int argc, char** argv) {
     box = std::make_pair(Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5]));
   }
   const Packing packing = load_packing(packing_path, box);
+  pipeline::check_observables(packing, s, packing_path);
+  const FolderLock lock(out_dir);  // one process per output folder
 
   RunOptions o;
   o.out_dir = out_dir;

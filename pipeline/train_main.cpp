@@ -10,9 +10,15 @@
 
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
+#include "cli_checks.hpp"
+#include "drilos/base/main.hpp"
+#include "drilos/core/version.hpp"
 #include "drilos/ml/train.hpp"
+#include "warnings.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"drilos-train: fit a random-forest surrogate (micro -> macro parameters) and report "
                "R2 per output, OOB R2, MDI and permutation importances"};
   std::string sweep, test_file, forest_path, report_path, mode = "per_output";
@@ -27,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--test", test_file, "separate test file (same columns); default: random split");
   app.add_option("--test-fraction", opt.test_fraction, "held-out share of a random split, 0 = none")
       ->capture_default_str();
-  app.add_option("--split-seed", opt.split_seed, "seed of the train/test split")->capture_default_str();
+  app.add_option("--split-seed", opt.split_seed, "seed of the train/test split")->capture_default_str()->check(drilos::cli::Seed());
   app.add_option("--mode", mode, "multi-output mode: per_output (one forest per output) or joint")
       ->capture_default_str()
       ->check(CLI::IsMember({"per_output", "joint"}));
@@ -40,18 +46,20 @@ int main(int argc, char** argv) {
   app.add_option("--max-features", opt.forest.max_features, "inputs tried per split, 0 = all")
       ->capture_default_str();
   app.add_flag("--no-bootstrap", no_bootstrap, "grow every tree on all samples");
-  app.add_option("--seed", opt.forest.seed, "forest seed")->capture_default_str();
+  app.add_option("--seed", opt.forest.seed, "forest seed")->capture_default_str()->check(drilos::cli::Seed());
   app.add_option("--threads", opt.forest.n_threads, "OpenMP threads, 0 = default")->capture_default_str();
   app.add_option("--permutation-repeats", opt.permutation_repeats, "shuffles per input")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "do not print the report");
+  app.set_version_flag("--version", drilos::core::version_string());
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  {
     opt.forest.mode = drilos::ml::multi_output_from_string(mode);
     opt.forest.bootstrap = !no_bootstrap;
     opt.forest.table_max_bytes = 0;  // the prediction table is not stored; not needed here
     // Read, train, score
     const auto data = drilos::ml::read_dataset(sweep, inputs, outputs);
+    for (const auto& w : drilos::warn::constant_outputs(data)) std::fprintf(stderr, "warning: %s\n", w.c_str());
     std::optional<drilos::ml::Dataset> test;
     if (!test_file.empty()) test = drilos::ml::read_dataset(test_file, data.input_names, data.output_names);
     const auto result = drilos::ml::train(data, test ? &*test : nullptr, opt);
@@ -64,14 +72,17 @@ int main(int argc, char** argv) {
       std::ofstream f(report_out->temp_path(), std::ios::binary);
       f << drilos::ml::report_json(result.report);
       f.close();
-      if (!f) drilos::fail(report_out->temp_path().string(), "", "write failed", "");
+      if (!f) drilos::fail(report_path, "", "a failed write (is the disk full?)", "a complete report; nothing was written");
     }
     forest_out.commit();
     if (report_out) report_out->commit();
     if (!quiet) std::cout << drilos::ml::report_text(result.report) << "forest written to " << forest_path << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return drilos::run_guarded([&] { return run(argc, argv); });
 }

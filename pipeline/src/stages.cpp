@@ -3,23 +3,30 @@
 // between them and files.
 #include "drilos/pipeline/stages.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
+#include "drilos/base/folder_lock.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/calib/inversion.hpp"
 #include "drilos/calib/two_segment.hpp"
+#include "drilos/core/observables.hpp"
 #include "drilos/core/packing_input.hpp"
 #include "drilos/ml/dataset.hpp"
 #include "drilos/ml/forest.hpp"
 #include "drilos/ml/metrics.hpp"
+#include "drilos/pipeline/identity.hpp"
 #include "drilos/pipeline/report.hpp"
 #include "text_out.hpp"
+#include "../warnings.hpp"
 
 namespace drilos::pipeline {
 
@@ -99,6 +106,23 @@ PipelineSettings read_pipeline_settings(const ConfigTable& t) {
   return s;
 }
 
+void validate_settings_of(const core::SimulationSettings& sim, const std::string& source) {
+  try {
+    core::validate(sim);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(source, 0) == 0) throw;  // names the file already
+    throw Error(source + ": " + what);
+  }
+}
+
+void check_observables(const core::Packing& packing, const core::SimulationSettings& sim, const std::string& file) {
+  if (!sim.section || packing.radius.empty()) return;
+  const double r_min = *std::min_element(packing.radius.begin(), packing.radius.end());
+  const std::string w = core::check_section_resolution(packing.box_lo, packing.box_hi, r_min, sim.section_pixel_m, file);
+  if (!w.empty()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
 Preset load_preset(const std::string& name_or_path) {
   Preset p;
   p.path = core::resolve_preset(name_or_path);
@@ -112,7 +136,7 @@ Preset load_preset(const std::string& name_or_path) {
   p.calibrate = read_calibrate_settings(doc.table("calibrate"));
   p.pipeline = read_pipeline_settings(doc.table("pipeline"));
   doc.finish();
-  core::validate(p.simulation);
+  validate_settings_of(p.simulation, p.path.string());
   // A relative empirical path is relative to the preset's folder
   if (!p.pipeline.empirical.empty() && std::filesystem::path(p.pipeline.empirical).is_relative())
     p.pipeline.empirical = (p.path.parent_path() / p.pipeline.empirical).string();
@@ -134,6 +158,7 @@ TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSett
            "at least 5 to train and test a forest (see draws/reason for the failures)");
   }
   const ml::Dataset data = ml::read_sweep(sweep_file, {}, {"a", "b", "c"});
+  for (const auto& w : warn::constant_outputs(data)) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // Paper §2.6: random 80 % train, 20 % test; one forest per output (MultiOutputRegressor)
   const auto split = ml::train_test_split(data.n_samples(), s.test_fraction, s.split_seed);
   const ml::Dataset train = ml::subset(data, split.train), test = ml::subset(data, split.test);
@@ -350,6 +375,7 @@ ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::S
   const auto t0 = std::chrono::steady_clock::now();
   core::SimulationSettings s = sim;
   apply_calibration(s, sweep.material, cal);
+  check_observables(packing, s, packing_source);
   s.dem.n_threads = 1;  // as in the sweep the forest was trained on (DEM results depend on the thread count)
   core::RunOptions opt;
   opt.out_dir = dir / "resim";
@@ -406,22 +432,100 @@ ResimulationOutcome read_resimulation(const std::filesystem::path& path) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Settings as TOML (the stage identities; the same keys as the preset)
+// ---------------------------------------------------------------------------------------
+
+std::string train_settings_toml(const TrainSettings& s) {
+  std::ostringstream o;
+  o << "[train]\nn_trees = " << s.n_trees << "\nmax_depth = " << s.max_depth
+    << "\nmin_samples_leaf = " << s.min_samples_leaf << "\nseed = " << s.seed << "\ntest_fraction = " << num(s.test_fraction)
+    << "\nsplit_seed = " << s.split_seed << "\npermutation_repeats = " << s.permutation_repeats << "\n";
+  return o.str();  // threads: results do not depend on it
+}
+
+std::string calibrate_settings_toml(const CalibrateSettings& s) {
+  std::ostringstream o;
+  o << "[calibrate]\nglobal = " << quote(s.global) << "\nlocal = " << quote(s.local)
+    << "\nglobal_max_evals = " << s.global_max_evals << "\nlocal_max_evals = " << s.local_max_evals
+    << "\nn_restarts = " << s.n_restarts << "\nseed = " << s.seed << "\n";
+  return o.str();
+}
+
+// ---------------------------------------------------------------------------------------
 // The chain
 // ---------------------------------------------------------------------------------------
+
+namespace {
+
+// The empirical row a stage inverts, as identity entries (the file may hold other rows)
+void add_empirical(Identity& id, const calib::MacroParameters& e) {
+  id.add("empirical.row", quote(e.source + "/" + e.treatment));
+  id.add("empirical.abc", text::list({e.a, e.b, e.c}));
+  id.add("empirical.se", text::list({e.se_a, e.se_b, e.se_c}));
+}
+
+Identity sweep_stage_identity(const core::SimulationSettings& sim, const SweepSettings& sw,
+                              const std::string& packing_hash) {
+  Identity id;
+  core::SimulationSettings sk = sim;
+  sk.dem.n_threads = 1;  // as run_sweep: one DEM thread per simulation
+  SweepSettings key = sw;
+  key.jobs = 0;          // results do not depend on the number of jobs
+  id.add_toml(core::settings_toml(sk));
+  id.add_toml(sweep_settings_toml(key));
+  id.add("input.packing", packing_hash);
+  return id;
+}
+
+}  // namespace
 
 void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& log) {
   static const std::vector<std::string> kStages = {"pack", "sweep", "train", "calibrate", "resimulate", "report"};
   if (!o.only.empty() && std::find(kStages.begin(), kStages.end(), o.only) == kStages.end())
     fail("command line", "--only", "'" + o.only + "'", "pack, sweep, train, calibrate, resimulate or report");
+  if (o.jobs < -1) fail("command line", "--jobs", std::to_string(o.jobs), "0 (all cores) or a number of simulations ≥ 1");
   const auto& dir = o.out_dir;
-  std::filesystem::create_directories(dir);
+  const bool want_coated = preset.pipeline.coated_stage;
+  if (want_coated && !preset.packing.coating.enabled)
+    fail(preset.path.string(), "pipeline.coated_stage", "true with packing.coating.enabled = false",
+         "coating enabled, or coated_stage = false");
+
+  // Everything that can be checked before the first simulation is checked here: the sweep
+  // settings as run, the empirical rows of both stages, the training set size
+  SweepSettings sweep_base = preset.sweep;
+  if (o.jobs >= 0) sweep_base.jobs = o.jobs;
+  validate(sweep_base, preset.path.string() + ": [sweep]");
+  if (sweep_base.n_simulations < 5)
+    fail(preset.path.string(), "key 'sweep.n_simulations'", std::to_string(sweep_base.n_simulations),
+         "at least 5 (the train stage fits and tests a forest on the successful simulations)");
+  const auto emp_matrix = load_empirical(preset.pipeline, preset.pipeline.matrix_treatment);
+  std::optional<calib::MacroParameters> emp_coated;
+  if (want_coated) emp_coated = load_empirical(preset.pipeline, preset.pipeline.coated_treatment);
+
+  const FolderLock lock(dir);  // one process per output folder
   std::ostringstream timings;
   timings << "# wall time [s] of the stages run by the last `drilos run` (skipped: already complete)\n";
-  // A stage runs when asked for alone, or (in a full run) when its output is missing
-  auto wanted = [&](const std::string& stage, const std::filesystem::path& output) {
+  const auto id_dir = dir / "identity";
+
+  // A stage runs when asked for alone, when its output is missing, or when the settings and
+  // inputs it was made from (its identity) differ from the current ones
+  auto wanted = [&](const std::string& stage, const std::string& label, const std::filesystem::path& output,
+                    const Identity& id) {
     if (!o.only.empty()) return o.only == stage;
-    return !std::filesystem::exists(output);
+    if (!std::filesystem::exists(output)) return true;
+    std::string shown = label;  // matrix_train → matrix train, as the other log lines
+    std::replace(shown.begin(), shown.end(), '_', ' ');
+    const auto recorded = Identity::load(id_dir / (label + ".toml"));
+    if (!recorded) {
+      log << "  " << shown << ": " << output.string() << " has no recorded identity (an older drilos, or an interrupted stage): redone\n";
+      return true;
+    }
+    const std::string diff = id.differences(*recorded);
+    if (diff.empty()) return false;
+    log << "  " << shown << ": changed since " << output.string() << " was made (" << diff << "): redone\n";
+    return true;
   };
+  auto done = [&](const std::string& label, const Identity& id) { id.save(id_dir / (label + ".toml")); };
   auto need = [&](const std::filesystem::path& input, const std::string& stage) {
     if (!std::filesystem::exists(input))
       fail(input.string(), "input of stage " + stage, "missing file", "the output of the earlier stage (run `drilos run` without --only)");
@@ -437,18 +541,36 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
   };
   auto skipped = [&](const std::string& label) { log << "  " << label << ": done already, skipped\n" << std::flush; };
 
+  // With --only, the other stages are left alone: neither run nor asked for their inputs
+  auto other = [&](const std::string& stage) { return !o.only.empty() && o.only != stage; };
+
   // pack: the matrix and the coated packing
   const auto packing_file = dir / "packing.h5", coated_file = dir / "packing_coated.h5";
-  const bool want_coated = preset.pipeline.coated_stage;
-  if (want_coated && !preset.packing.coating.enabled)
-    fail(preset.path.string(), "pipeline.coated_stage", "true with packing.coating.enabled = false",
-         "coating enabled, or coated_stage = false");
-  if (wanted("pack", want_coated ? coated_file : packing_file) || (o.only.empty() && !std::filesystem::exists(packing_file))) {
+  Identity pack_id;
+  pack_id.add_toml(core::packing_settings_toml(preset.packing));
+  pack_id.add("pipeline.coated_stage", want_coated ? "true" : "false");
+  // A changed packing makes every sweep of the old one stale, and a sweep is refused, never
+  // overwritten: refuse before the new packing replaces the old one
+  if (const auto recorded = Identity::load(id_dir / "pack.toml"); o.only.empty() && recorded) {
+    const std::string diff = pack_id.differences(*recorded);
+    for (const char* name : {"matrix", "coated"})
+      if (!diff.empty() && std::filesystem::exists(dir / name / "sweep" / "runs"))
+        fail((dir / name / "sweep").string(), "",
+             "simulations of the packing made before its settings changed (" + diff + ")",
+             "the settings they were made with: restore them, remove " + (dir / name / "sweep").string() +
+                 " (and the later stages' files), or use another --out");
+  }
+  const bool pack_now = wanted("pack", "pack", want_coated ? coated_file : packing_file, pack_id) ||
+                        (o.only.empty() && !std::filesystem::exists(packing_file));
+  if (other("pack")) {
+    // not asked for
+  } else if (pack_now) {
     timed("pack", [&] {
       const auto matrix = core::generate_matrix(preset.packing);
       const std::string toml = core::packing_settings_toml(preset.packing);
       core::write_packing_h5(packing_file, matrix, toml);
       if (want_coated) core::write_packing_h5(coated_file, core::generate_coated(preset.packing, matrix), toml);
+      done("pack", pack_id);
     });
   } else skipped("pack");
 
@@ -457,72 +579,130 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
     std::string name, treatment;
     std::int32_t material;
     std::filesystem::path packing;
+    calib::MacroParameters empirical;
   };
-  std::vector<Stage> stages = {{"matrix", preset.pipeline.matrix_treatment, core::kMatrix, packing_file}};
-  if (want_coated) stages.push_back({"coated", preset.pipeline.coated_treatment, core::kCoating, coated_file});
+  std::vector<Stage> stages = {{"matrix", preset.pipeline.matrix_treatment, core::kMatrix, packing_file, emp_matrix}};
+  if (want_coated) stages.push_back({"coated", preset.pipeline.coated_treatment, core::kCoating, coated_file, *emp_coated});
   core::SimulationSettings sim = preset.simulation;
   for (const auto& st : stages) {
     const auto sdir = dir / st.name;
-    SweepSettings sw = preset.sweep;
+    SweepSettings sw = sweep_base;
     sw.material = st.material;
-    if (o.jobs >= 0) sw.jobs = o.jobs;
     const auto sweep_file = sdir / "sweep" / "sweep.h5";
-    // sweep
-    if (wanted("sweep", sweep_file)) {
+    // sweep: its simulations are the expensive part, so a sweep folder of other settings is
+    // refused (naming what changed), never overwritten
+    if (!other("sweep")) {
       need(st.packing, "sweep");
-      timed(st.name + " sweep", [&] {
-        const auto packing = core::load_packing(st.packing);
-        SweepOptions so{.sweep_dir = sdir / "sweep", .packing_hash = core::file_hash(st.packing),
-                        .packing_source = st.packing.string(), .quiet = o.quiet};
-        const auto r = run_sweep(packing, sim, sw, so);
-        log << "  " << st.name << " sweep: " << r.n_ok << " ok, " << r.n_failed << " failed, " << r.n_run_now
-            << " simulated now (" << sw.n_simulations << " draws, " << to_string(sw.sampling) << ")\n";
-      });
-    } else skipped(st.name + " sweep");
+      const std::string packing_hash = core::file_hash(st.packing);
+      const Identity sweep_id = sweep_stage_identity(sim, sw, packing_hash);
+      const std::string sweep_label = st.name + "_sweep";
+      if (std::filesystem::exists(sdir / "sweep" / "runs")) {
+        const auto recorded = Identity::load(id_dir / (sweep_label + ".toml"));
+        const std::string diff = recorded ? sweep_id.differences(*recorded) : "";
+        if (!diff.empty())
+          fail((sdir / "sweep").string(), "", "simulations of other settings or another packing (" + diff + ")",
+               "the settings they were made with: restore them, remove " + (sdir / "sweep").string() +
+                   " (and the later stages' files), or use another --out");
+      }
+      if (wanted("sweep", sweep_label, sweep_file, sweep_id)) {
+        timed(st.name + " sweep", [&] {
+          const auto packing = core::load_packing(st.packing);
+          check_observables(packing, sim, st.packing.string());
+          if (!std::filesystem::exists(sdir / "sweep" / "runs")) done(sweep_label, sweep_id);  // before the first run file
+          SweepOptions so{.sweep_dir = sdir / "sweep", .packing_hash = packing_hash,
+                          .packing_source = st.packing.string(), .quiet = o.quiet};
+          const auto r = run_sweep(packing, sim, sw, so);
+          done(sweep_label, sweep_id);
+          log << "  " << st.name << " sweep: " << r.n_ok << " ok, " << r.n_failed << " failed, " << r.n_run_now
+              << " simulated now (" << sw.n_simulations << " draws, " << to_string(sw.sampling) << ")\n";
+        });
+      } else skipped(st.name + " sweep");
+    }
     // train
-    if (wanted("train", sdir / "train.toml")) {
+    if (!other("train")) {
       need(sweep_file, "train");
-      timed(st.name + " train", [&] {
-        const auto r = train_stage(sweep_file, preset.train, sdir);
-        log << "  " << st.name << " train: R² test a " << text::sig(r.r2_test[0]) << ", b " << text::sig(r.r2_test[1])
-            << ", c " << text::sig(r.r2_test[2]) << " (" << r.n_train << " train / " << r.n_test << " test)\n";
-      });
-    } else skipped(st.name + " train");
+      Identity train_id;
+      train_id.add_toml(train_settings_toml(preset.train));
+      train_id.add("input.sweep", core::file_hash(sweep_file));
+      if (wanted("train", st.name + "_train", sdir / "train.toml", train_id)) {
+        timed(st.name + " train", [&] {
+          const auto r = train_stage(sweep_file, preset.train, sdir);
+          done(st.name + "_train", train_id);
+          log << "  " << st.name << " train: R² test a " << text::sig(r.r2_test[0]) << ", b " << text::sig(r.r2_test[1])
+              << ", c " << text::sig(r.r2_test[2]) << " (" << r.n_train << " train / " << r.n_test << " test)\n";
+        });
+      } else skipped(st.name + " train");
+    }
     // calibrate
-    if (wanted("calibrate", sdir / "calibration.toml")) {
+    if (!other("calibrate")) {
       need(sdir / "forest.h5", "calibrate");
-      timed(st.name + " calibrate", [&] {
-        const auto emp = load_empirical(preset.pipeline, st.treatment);
-        const auto c = calibrate_stage(sdir / "forest.h5", sweep_file, emp, preset.calibrate, sdir);
-        log << "  " << st.name << " calibrate: E = " << text::sig(c.parameters[0].values[0], 4) << " Pa (cv "
-            << text::sig(100 * c.parameters[0].cv) << " %), σt = " << text::sig(c.parameters[1].values[0], 4)
-            << " Pa (cv " << text::sig(100 * c.parameters[1].cv) << " %), OF " << text::sig(100 * c.objective[0]) << " %\n";
-      });
-    } else skipped(st.name + " calibrate");
+      Identity cal_id;
+      cal_id.add_toml(calibrate_settings_toml(preset.calibrate));
+      add_empirical(cal_id, st.empirical);
+      cal_id.add("input.forest", core::file_hash(sdir / "forest.h5"));
+      cal_id.add("input.sweep", core::file_hash(sweep_file));
+      if (wanted("calibrate", st.name + "_calibrate", sdir / "calibration.toml", cal_id)) {
+        timed(st.name + " calibrate", [&] {
+          const auto c = calibrate_stage(sdir / "forest.h5", sweep_file, st.empirical, preset.calibrate, sdir);
+          done(st.name + "_calibrate", cal_id);
+          log << "  " << st.name << " calibrate: E = " << text::sig(c.parameters[0].values[0], 4) << " Pa (cv "
+              << text::sig(100 * c.parameters[0].cv) << " %), σt = " << text::sig(c.parameters[1].values[0], 4)
+              << " Pa (cv " << text::sig(100 * c.parameters[1].cv) << " %), OF " << text::sig(100 * c.objective[0]) << " %\n";
+        });
+      } else skipped(st.name + " calibrate");
+    }
     // resimulate
-    need(sdir / "calibration.toml", "resimulate");
-    const auto cal = read_calibration(sdir / "calibration.toml");
-    if (wanted("resimulate", sdir / "resim.toml")) {
-      timed(st.name + " resimulate", [&] {
-        const auto packing = core::load_packing(st.packing);
-        const auto r = resimulate_stage(packing, sim, sw, cal, sdir, st.packing.string());
-        log << "  " << st.name << " resimulate: a " << text::sig(r.a) << " 1/Pa, b " << text::sig(r.b) << " 1/Pa, c "
-            << text::sig(r.c) << "\n";
-      });
-    } else skipped(st.name + " resimulate");
-    // Stage 2 keeps the matrix at its calibrated values
-    if (st.material == core::kMatrix) apply_calibration(sim, core::kMatrix, cal);
+    if (!other("resimulate")) {
+      need(sdir / "calibration.toml", "resimulate");
+      need(st.packing, "resimulate");
+      const auto cal = read_calibration(sdir / "calibration.toml");
+      Identity resim_id = sweep_stage_identity(sim, sw, core::file_hash(st.packing));
+      resim_id.add("input.calibration", core::file_hash(sdir / "calibration.toml"));
+      const std::string resim_label = st.name + "_resimulate";
+      if (wanted("resimulate", resim_label, sdir / "resim.toml", resim_id)) {
+        timed(st.name + " resimulate", [&] {
+          // A checkpoint of a re-simulation with other settings cannot be resumed: start over
+          const auto recorded = Identity::load(id_dir / (resim_label + ".toml"));
+          if (recorded && !resim_id.differences(*recorded).empty()) {
+            std::error_code ec;
+            std::filesystem::remove(sdir / "resim" / "checkpoint.h5", ec);
+          }
+          done(resim_label, resim_id);  // the identity of the checkpoint about to be written
+          const auto packing = core::load_packing(st.packing);
+          const auto r = resimulate_stage(packing, sim, sw, cal, sdir, st.packing.string());
+          log << "  " << st.name << " resimulate: a " << text::sig(r.a) << " 1/Pa, b " << text::sig(r.b) << " 1/Pa, c "
+              << text::sig(r.c) << "\n";
+        });
+      } else skipped(st.name + " resimulate");
+    }
+    // Stage 2 keeps the matrix at its calibrated values (needed by any coated stage that runs)
+    if (st.material == core::kMatrix && want_coated && !(o.only == "pack" || o.only == "report")) {
+      need(sdir / "calibration.toml", "coated " + (o.only.empty() ? std::string("sweep") : o.only));
+      apply_calibration(sim, core::kMatrix, read_calibration(sdir / "calibration.toml"));
+    }
   }
 
   // report
-  if (wanted("report", dir / "report.md")) {
-    timed("report", [&] {
-      ReportOptions ro;
-      ro.figures = preset.pipeline.figures;
-      ro.empirical = preset.pipeline.empirical;
-      write_report(dir, ro, log);
-    });
-  } else skipped("report");
+  Identity report_id;
+  report_id.add("pipeline.figures", preset.pipeline.figures ? "true" : "false");
+  report_id.add("pipeline.empirical", quote(preset.pipeline.empirical));
+  report_id.add("pipeline.empirical_source", quote(preset.pipeline.empirical_source));
+  for (const auto& st : stages)
+    for (const char* f : {"train.toml", "calibration.toml", "resim.toml"})
+      if (std::filesystem::exists(dir / st.name / f))
+        report_id.add("input." + st.name + "." + f, core::file_hash(dir / st.name / f));
+  if (!other("report")) {
+    if (wanted("report", "report", dir / "report.md", report_id)) {
+      timed("report", [&] {
+        ReportOptions ro;
+        ro.figures = preset.pipeline.figures;
+        ro.empirical = preset.pipeline.empirical;
+        ro.empirical_source = preset.pipeline.empirical_source;
+        write_report(dir, ro, log);
+        done("report", report_id);
+      });
+    } else skipped("report");
+  }
   write_text_atomic(dir / "timings.toml", timings.str());
 }
 

@@ -24,6 +24,7 @@
 #include "drilos/base/random.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/calib/two_segment.hpp"
+#include "drilos/pipeline/identity.hpp"
 
 namespace drilos::pipeline {
 
@@ -63,11 +64,12 @@ std::string run_file_name(std::int64_t index) {
 
 // Per-run file: everything sweep.h5 needs about one draw.
 void write_run_file(const std::filesystem::path& path, const SimulationRecord& r,
-                    const std::string& identity) {
+                    const std::string& identity, const std::string& identity_text) {
   AtomicFile out(path);
   {
     auto f = h5::File::create(out.temp_path());
     f.set_attr("/", "identity", identity);
+    f.set_attr("/", "identity_text", identity_text);  // what changed, when a resume is refused
     f.set_attr("/", "index", r.index);
     f.set_attr("/", "status", static_cast<std::int64_t>(r.status));
     f.set_attr("/", "reason", r.reason);
@@ -91,13 +93,23 @@ void write_run_file(const std::filesystem::path& path, const SimulationRecord& r
 }
 
 // Reads a run file back; `identity` must match (else throws naming the file).
-SimulationRecord read_run_file(const std::filesystem::path& path, const std::string& identity) {
+SimulationRecord read_run_file(const std::filesystem::path& path, const std::string& identity,
+                               const std::string& identity_text) {
   auto f = h5::File::open(path);
   const std::string id = f.attr_string("/", "identity");
-  if (id != identity)
-    fail(path.string(), "attribute identity", id,
+  if (id != identity) {
+    // Name the keys that differ when the file records its settings (files of older sweeps do not)
+    std::string changed;
+    if (f.has_attr("/", "identity_text")) {
+      Identity now, then;
+      now.add_toml(identity_text);
+      then.add_toml(f.attr_string("/", "identity_text"));
+      changed = "; changed: " + now.differences(then);
+    }
+    fail(path.string(), "attribute identity", id + changed,
          identity + " (this run belongs to another sweep: other packing, settings or draws; "
-                    "remove the sweep folder or use another --out)");
+                    "restore them, remove the sweep folder or use another --out)");
+  }
   SimulationRecord r;
   r.index = f.attr_int("/", "index");
   r.status = static_cast<RunStatus>(f.attr_int("/", "status"));
@@ -341,15 +353,20 @@ SimulationRecord run_one(const core::Packing& packing, const core::SimulationSet
 // The sweep
 // ---------------------------------------------------------------------------------------
 
-std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
-                           const std::string& packing_hash) {
+std::string sweep_identity_text(const core::SimulationSettings& sim, const SweepSettings& s,
+                                const std::string& packing_hash) {
   // Everything that changes a run's result, and nothing that does not (jobs)
   SweepSettings key = s;
   key.jobs = 0;
   core::SimulationSettings sk = sim;
   sk.dem.n_threads = 1;
+  return core::settings_toml(sk) + "\n" + sweep_settings_toml(key) + "\npacking " + packing_hash;
+}
+
+std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
+                           const std::string& packing_hash) {
+  const std::string text = sweep_identity_text(sim, s, packing_hash);
   Hasher h;
-  const std::string text = core::settings_toml(sk) + "\n" + sweep_settings_toml(key) + "\npacking " + packing_hash;
   h.bytes(text.data(), text.size());
   char buf[32];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h.digest()));
@@ -369,6 +386,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   core::SimulationSettings sim = sim_in;
   sim.dem.n_threads = 1;
   const std::string identity = sweep_identity(sim, s, options.packing_hash);
+  const std::string identity_text = sweep_identity_text(sim, s, options.packing_hash) + "\n[input]\npacking = " + options.packing_hash;
   const auto draws = draw_parameters(s);
   const auto runs_dir = options.sweep_dir / "runs";
   std::filesystem::create_directories(runs_dir);
@@ -380,7 +398,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   for (std::size_t i = 0; i < n; ++i) {
     const auto path = runs_dir / run_file_name(static_cast<std::int64_t>(i));
     if (!std::filesystem::exists(path)) continue;
-    records[i] = read_run_file(path, identity);
+    records[i] = read_run_file(path, identity, identity_text);
     if (records[i].params != draws[i])
       fail(path.string(), "dataset params", "other values than draw " + std::to_string(i), "the sweep's draw");
     done[i] = 1;
@@ -414,7 +432,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
           r = run_one(packing, sim, s, static_cast<std::int64_t>(i), draws[i]);
         });
         fresh.join();
-        write_run_file(runs_dir / run_file_name(static_cast<std::int64_t>(i)), r, identity);
+        write_run_file(runs_dir / run_file_name(static_cast<std::int64_t>(i)), r, identity, identity_text);
         const std::int64_t f = ++finished;
         if (!options.quiet) {
           std::lock_guard<std::mutex> lock(io_mutex);

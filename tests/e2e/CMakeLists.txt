@@ -160,3 +160,27 @@ set_tests_properties(pipeline.error_missing_packing PROPERTIES
 add_test(NAME pipeline.error_unknown_stage
   COMMAND sh -c "$<TARGET_FILE:drilos> run --preset ci --only fit --out '${PIPE_OUT}/bad4'; echo rc=$?")
 set_tests_properties(pipeline.error_unknown_stage PROPERTIES PASS_REGULAR_EXPRESSION "error: .*--only.*'fit'.*rc=1")
+
+# Reliability probes (issue 13): full disks, flag merging, early validation, input geometry,
+# refused numbers, named library errors, warnings (tests/e2e/reliability_e2e.sh)
+foreach(case full_disk_pack full_disk_simulate full_disk_train full_disk_run only_pack pc_flags_merge_key_by_key
+             pc_steps_error_names_file early_validation_empirical early_validation_treatment millimetre_packing
+             duplicate_sphere bad_numbers_refused filesystem_error_named constant_output_warned
+             calibration_bounds_outside_training)
+  add_test(NAME reliability.${case}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/reliability_e2e.sh $<TARGET_FILE_DIR:drilos> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/reliability_${case} ${case})
+  set_tests_properties(reliability.${case} PROPERTIES TIMEOUT 120 LABELS e2e PASS_REGULAR_EXPRESSION "ok \\(${case}\\)")
+endforeach()
+# Stage identity: a copy of the ci folder rerun with a changed key. [train] n_trees redoes the
+# matrix train (naming the key) and everything after it; the coated sweep, made with the old
+# calibrated matrix values, is then refused naming them. A changed [packing] seed is refused
+# before any work, naming the key and the sweep folder.
+add_test(NAME pipeline.changed_train_key_redoes_train
+  COMMAND sh -c "rm -rf '${PIPE_OUT}/ci_trees' && cp -r '${PIPE_OUT}/ci' '${PIPE_OUT}/ci_trees' && sed 's/^n_trees = 50$/n_trees = 10/' '${PROJECT_SOURCE_DIR}/data/presets/ci.toml' > '${PIPE_OUT}/trees.toml' && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/trees.toml' --out '${PIPE_OUT}/ci_trees' --quiet 2>&1; echo rc=$?; grep -q '^train.n_trees = 10$' '${PIPE_OUT}/ci_trees/identity/matrix_train.toml' && echo identity-updated")
+set_tests_properties(pipeline.changed_train_key_redoes_train PROPERTIES DEPENDS pipeline.report_alone TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "matrix sweep: done already, skipped.*matrix train: changed since [^\n]*train.n_trees: 50 → 10[^\n]*: redone.*matrix calibrate: [0-9.]+ s.*error: [^\n]*coated/sweep: found simulations of other settings[^\n]*materials.matrix.*rc=1.*identity-updated")
+add_test(NAME pipeline.changed_packing_seed_is_refused
+  COMMAND sh -c "rm -rf '${PIPE_OUT}/ci_seed' && cp -r '${PIPE_OUT}/ci' '${PIPE_OUT}/ci_seed' && sed 's/^seed = 1$/seed = 7/' '${PROJECT_SOURCE_DIR}/data/presets/ci.toml' > '${PIPE_OUT}/seed7.toml' && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/seed7.toml' --out '${PIPE_OUT}/ci_seed' --quiet 2>&1; echo rc=$?; cmp -s '${PIPE_OUT}/ci/packing.h5' '${PIPE_OUT}/ci_seed/packing.h5' && echo packing-kept")
+set_tests_properties(pipeline.changed_packing_seed_is_refused PROPERTIES DEPENDS pipeline.report_alone TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "error: [^\n]*ci_seed/matrix/sweep: found simulations of the packing made before its settings changed \\(packing.seed: 1 → 7\\).*rc=1.*packing-kept")

@@ -6,7 +6,12 @@
 //   resimulate  packing + calibrated micro parameters → run.h5/curve.csv + fitted a, b, c
 // and run_pipeline, which chains pack → [matrix: sweep → train → calibrate → resimulate] →
 // [coated: the same, matrix fixed at its calibrated values] → report, skipping every stage
-// whose output already exists (each is written atomically, so existing = complete).
+// whose output already exists (each is written atomically, so existing = complete) and was
+// made from the current settings and inputs: each stage records its identity (identity.hpp)
+// in DIR/identity/<stage>.toml; a stage whose identity differs is redone, naming the keys
+// that changed, except a sweep, whose simulations are refused (naming the keys) rather than
+// overwritten. Every setting and the empirical rows are checked before the first stage, and
+// the folder is locked (FolderLock) while the chain runs.
 //
 // Output folder of `drilos run --out DIR`:
 //   DIR/packing.h5, DIR/packing_coated.h5             pack
@@ -16,6 +21,8 @@
 //   DIR/<stage>/resim/run.h5, curve.csv; resim.toml   resimulate
 //   DIR/report.md, report.json, figures/*             report
 //   DIR/timings.toml                                  wall time of each stage run in this call
+//   DIR/identity/<stage>.toml                         settings and input hashes of each output
+//   DIR/.drilos.lock                                  the folder lock
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -78,10 +85,19 @@ struct Preset {
   PipelineSettings pipeline;
 };
 Preset load_preset(const std::string& name_or_path);
+// core::validate(sim), its errors prefixed with `source` (the file the settings came from:
+// the drainage module's own messages, e.g. of pc_steps, name no file).
+void validate_settings_of(const core::SimulationSettings& sim, const std::string& source);
+// The observables of `sim` on `packing` (read from `file`) before the first step: the section
+// raster's memory bound (a named error) and its pixel against the grain size (a warning).
+void check_observables(const core::Packing& packing, const core::SimulationSettings& sim, const std::string& file);
 // Reads the sections into the settings (used by load_preset and the per-stage mains).
 TrainSettings read_train_settings(const ConfigTable& t);
 CalibrateSettings read_calibrate_settings(const ConfigTable& t);
 PipelineSettings read_pipeline_settings(const ConfigTable& t);
+// The settings as TOML, with the preset's keys (stage identities, provenance).
+std::string train_settings_toml(const TrainSettings& s);
+std::string calibrate_settings_toml(const CalibrateSettings& s);
 
 // ---- train ----------------------------------------------------------------------------
 struct TrainResult {

@@ -138,7 +138,10 @@ struct SweepResult {
 SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettings& sim,
                       const SweepSettings& s, const SweepOptions& options);
 
-// The identity a run file must carry to be resumed (hash of packing, sim and sweep settings).
+// The identity a run file must carry to be resumed (hash of packing, sim and sweep settings),
+// and the text it hashes (stored in each run file, so a refusal names the changed keys).
+std::string sweep_identity_text(const core::SimulationSettings& sim, const SweepSettings& s,
+                                const std::string& packing_hash);
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash);
 
