@@ -124,7 +124,7 @@ int run(int argc, char** argv) {
     pipeline::validate_settings_of(s, path);
     ConfigFile again = ConfigFile::load(path);
     const ConfigTable d = again.table("drainage");
-    if (d.has("pc_steps")) range = PcRange{.list = true, .list_source = path};
+    if (d.has("pc_steps")) range = PcRange{.first = {}, .last = {}, .step = {}, .list = true, .list_source = path};
     if (d.has("pc_first")) range.first = d.get("pc_first", 0.0), range.list = false;
     if (d.has("pc_last")) range.last = d.get("pc_last", 0.0), range.list = false;
     if (d.has("pc_step")) range.step = d.get("pc_step", 0.0), range.list = false;

@@ -76,7 +76,7 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
   for (const auto& paper : kPaper) {
     const auto sdir = dir / paper.name;
     if (!std::filesystem::exists(sdir / "calibration.toml")) continue;
-    const auto train = read_train_result(sdir / "train.toml");
+    const auto train = read_train_summary(sdir / "train.toml");
     const auto cal = read_calibration(sdir / "calibration.toml");
     const bool have_resim = std::filesystem::exists(sdir / "resim.toml");
     ResimulationOutcome re;

@@ -147,7 +147,7 @@ Preset load_preset(const std::string& name_or_path) {
 // train
 // ---------------------------------------------------------------------------------------
 
-TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
+TrainSummary train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
                         const std::filesystem::path& dir) {
   const auto t0 = std::chrono::steady_clock::now();
   {
@@ -173,7 +173,7 @@ TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSett
   const Eigen::VectorXd r2 = ml::r2_score(test.Y, forest.predict(test.X));
   const auto perm = ml::permutation_importance(forest, test.X, test.Y, s.permutation_repeats, s.seed);
 
-  TrainResult r;
+  TrainSummary r;
   r.input_names = data.input_names;
   r.output_names = data.output_names;
   r.r2_test = vec(r2);
@@ -229,10 +229,10 @@ std::vector<std::string> split_names(const std::string& s) {
 }
 }  // namespace
 
-TrainResult read_train_result(const std::filesystem::path& path) {
+TrainSummary read_train_summary(const std::filesystem::path& path) {
   auto doc = ConfigFile::load(path);
   auto root = doc.root();
-  TrainResult r;
+  TrainSummary r;
   r.n_train = static_cast<int>(root.require<std::int64_t>("n_train"));
   r.n_test = static_cast<int>(root.require<std::int64_t>("n_test"));
   r.seconds = root.require<double>("seconds");
@@ -376,7 +376,7 @@ ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::S
   core::SimulationSettings s = sim;
   apply_calibration(s, sweep.material, cal);
   check_observables(packing, s, packing_source);
-  s.dem.n_threads = 1;  // as in the sweep the forest was trained on (DEM results depend on the thread count)
+  s.dem.n_threads = 1;  // one DEM thread, as each sweep simulation (the results do not depend on it)
   core::RunOptions opt;
   opt.out_dir = dir / "resim";
   opt.packing_source = packing_source;

@@ -184,3 +184,8 @@ add_test(NAME pipeline.changed_packing_seed_is_refused
   COMMAND sh -c "rm -rf '${PIPE_OUT}/ci_seed' && cp -r '${PIPE_OUT}/ci' '${PIPE_OUT}/ci_seed' && sed 's/^seed = 1$/seed = 7/' '${PROJECT_SOURCE_DIR}/data/presets/ci.toml' > '${PIPE_OUT}/seed7.toml' && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/seed7.toml' --out '${PIPE_OUT}/ci_seed' --quiet 2>&1; echo rc=$?; cmp -s '${PIPE_OUT}/ci/packing.h5' '${PIPE_OUT}/ci_seed/packing.h5' && echo packing-kept")
 set_tests_properties(pipeline.changed_packing_seed_is_refused PROPERTIES DEPENDS pipeline.report_alone TIMEOUT 120
   PASS_REGULAR_EXPRESSION "error: [^\n]*ci_seed/matrix/sweep: found simulations of the packing made before its settings changed \\(packing.seed: 1 → 7\\).*rc=1.*packing-kept")
+# Every executable answers --version (exit 0, the version string on stdout)
+add_test(NAME e2e.every_executable_answers_version
+  COMMAND sh -c "for e in drilos drilos-pack drilos-simulate drilos-sweep drilos-report drilos-train drilos-calibrate drilos-experiment; do v=$('$<TARGET_FILE_DIR:drilos>'/$e --version) || { echo \"$e --version failed\"; exit 1; }; echo \"$v\" | grep -q '[0-9]\\.[0-9]' || { echo \"$e: no version in: $v\"; exit 1; }; done; echo all-versions"
+  )
+set_tests_properties(e2e.every_executable_answers_version PROPERTIES PASS_REGULAR_EXPRESSION "all-versions")

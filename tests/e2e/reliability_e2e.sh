@@ -24,6 +24,7 @@ expect_named_error() {
     grep -qF -- "$needle" "$work/stderr" || die "stderr lacks '$needle': $(cat "$work/stderr")"
   done
   if grep -q "HDF5-DIAG\|filesystem error" "$work/stderr"; then die "raw library errors: $(cat "$work/stderr")"; fi
+  if grep -q "\.tmp\.[0-9]" "$work/stderr"; then die "an error names a temporary, not the file: $(cat "$work/stderr")"; fi
 }
 no_temporaries() {
   left=$(find "$1" -name '*.tmp.*' | head -3)

@@ -47,12 +47,15 @@ template <> hid_t mem_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
 
 // A temporary of an AtomicFile (FINAL.tmp.PID) is reported under its final name: the
 // temporary is removed when the error unwinds, the final name is what the user asked for.
-std::string display_name(const std::string& file) {
-  const auto k = file.rfind(".tmp.");
-  if (k == std::string::npos || k + 5 == file.size()) return file;
-  for (std::size_t i = k + 5; i < file.size(); ++i)
-    if (file[i] < '0' || file[i] > '9') return file;
-  return file.substr(0, k);
+// (A temporary of a temporary, FINAL.tmp.PID.tmp.PID, is FINAL too.)
+std::string display_name(std::string file) {
+  for (;;) {
+    const auto k = file.rfind(".tmp.");
+    if (k == std::string::npos || k + 5 == file.size()) return file;
+    for (std::size_t i = k + 5; i < file.size(); ++i)
+      if (file[i] < '0' || file[i] > '9') return file;
+    file.resize(k);
+  }
 }
 
 [[noreturn]] void h5fail(const std::string& file, const std::string& what, const std::string& why) {
@@ -165,7 +168,7 @@ void File::close() {
 
 void File::close_noexcept() noexcept {
   if (!close_id() && writable_)
-    note_write_failure(path_, "the HDF5 close failed: is the disk full?");
+    note_write_failure(path_, "the HDF5 close failed");
 }
 
 void File::create_group(const std::string& name) {

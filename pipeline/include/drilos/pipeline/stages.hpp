@@ -100,7 +100,8 @@ std::string train_settings_toml(const TrainSettings& s);
 std::string calibrate_settings_toml(const CalibrateSettings& s);
 
 // ---- train ----------------------------------------------------------------------------
-struct TrainResult {
+// What the train stage reports (train.toml); not ml::TrainResult, which holds the forest.
+struct TrainSummary {
   std::vector<std::string> input_names;   // p
   std::vector<std::string> output_names;  // q (a, b, c)
   std::vector<double> r2_test;            // q
@@ -112,9 +113,9 @@ struct TrainResult {
 };
 // Trains one forest per output of a, b, c on the successful simulations of sweep.h5 and
 // writes forest.h5 + train.toml + train.json into `dir` (atomically).
-TrainResult train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
+TrainSummary train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
                         const std::filesystem::path& dir);
-TrainResult read_train_result(const std::filesystem::path& train_toml);
+TrainSummary read_train_summary(const std::filesystem::path& train_toml);
 
 // ---- calibrate ------------------------------------------------------------------------
 struct CalibratedParameter {
