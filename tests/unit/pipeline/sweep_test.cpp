@@ -296,3 +296,27 @@ TEST(Presets, ShippedPresetsLoadWholeAndStrict) {
   EXPECT_DOUBLE_EQ(pc.front(), 50.0);
   EXPECT_DOUBLE_EQ(pc.back(), 10000.0);
 }
+
+// A resume with other settings or another packing is refused, and the message names what
+// changed (the run files record the settings they were made with)
+TEST(Sweep, RefusedResumeNamesTheChangedKey) {
+  const auto sim = small_simulation(true);
+  const auto s = small_sweep(2);
+  const auto d = fresh_dir("refused");
+  (void)pl::run_sweep(packing(), sim, s, opts(d, "p", 1));
+  auto message = [&](const pl::SweepSettings& ss, const std::string& hash) -> std::string {
+    try {
+      (void)pl::run_sweep(packing(), sim, ss, opts(d, hash, 0));
+    } catch (const drilos::Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  auto other = s;
+  other.seed = 99;
+  std::string m = message(other, "p");
+  EXPECT_NE(m.find("run_00000.h5"), std::string::npos) << m;
+  EXPECT_NE(m.find("changed: sweep.seed: 11 → 99"), std::string::npos) << m;
+  m = message(s, "q");
+  EXPECT_NE(m.find("input.packing: p → q"), std::string::npos) << m;
+}
