@@ -150,13 +150,9 @@ Preset load_preset(const std::string& name_or_path) {
 TrainSummary train_stage(const std::filesystem::path& sweep_file, const TrainSettings& s,
                         const std::filesystem::path& dir) {
   const auto t0 = std::chrono::steady_clock::now();
-  {
-    auto f = h5::File::open(sweep_file);
-    const std::int64_t n_ok = f.has_attr("/", "n_ok") ? f.attr_int("/", "n_ok") : 0;
-    if (n_ok < 5)
-      fail(sweep_file.string(), "attribute n_ok", std::to_string(n_ok) + " successful simulations",
-           "at least 5 to train and test a forest (see draws/reason for the failures)");
-  }
+  if (const std::int64_t n_ok = read_sweep_n_ok(sweep_file); n_ok < 5)
+    fail(sweep_file.string(), "attribute n_ok", std::to_string(n_ok) + " successful simulations",
+         "at least 5 to train and test a forest (see draws/reason for the failures)");
   const ml::Dataset data = ml::read_sweep(sweep_file, {}, {"a", "b", "c"});
   for (const auto& w : warn::constant_outputs(data)) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // Paper §2.6: random 80 % train, 20 % test; one forest per output (MultiOutputRegressor)
@@ -269,13 +265,7 @@ CalibrationOutcome calibrate_stage(const std::filesystem::path& forest_file, con
   const ml::Forest forest = ml::Forest::load(forest_file);
   // Bounds: the sweep's ranges (log scale where the sweep drew on one)
   std::vector<calib::ParameterBound> bounds;
-  {
-    auto f = h5::File::open(sweep_file);
-    const auto names = f.read_strings("input_names");
-    const auto lo = f.read<double>("ranges/lower"), hi = f.read<double>("ranges/upper");
-    const auto lg = f.read<std::int32_t>("ranges/log_scale");
-    for (std::size_t i = 0; i < names.size(); ++i) bounds.push_back({names[i], lo[i], hi[i], lg[i] != 0});
-  }
+  for (const auto& r : read_sweep_ranges(sweep_file)) bounds.push_back({r.name, r.lower, r.upper, r.log_scale});
   calib::Surrogate sur{.input_names = forest.input_names(),
                        .output_names = forest.output_names(),
                        .predict = [&forest](const double* x, double* y) { forest.predict(x, y); },
@@ -326,10 +316,13 @@ CalibrationOutcome calibrate_stage(const std::filesystem::path& forest_file, con
   }
   j << "\n  }\n}\n";
   write_text_atomic(dir / "calibration.json", j.str());
-  const bool coating = !out.parameters.empty() && out.parameters[0].name.rfind("coating", 0) == 0;
-  m << "# calibrated micro parameters (value at the empirical mean), for drilos-simulate --micro\n[materials."
-    << (coating ? "coating" : "matrix") << "]\nyoung = " << num(out.parameters.at(0).values[0])
-    << "\nbond_strength = " << num(out.parameters.at(1).values[0]) << "\n";
+  m << "# calibrated micro parameters (value at the empirical mean), for drilos-simulate --micro\n";
+  std::int32_t table = -1;
+  for (const auto& p : out.parameters) {
+    const auto id = MicroParameter::parse(p.name, forest_file.string());
+    if (id.material != table) m << "[materials." << material_name(id.material) << "]\n", table = id.material;
+    m << id.key() << " = " << num(p.values[0]) << "\n";
+  }
   write_text_atomic(dir / "calibrated_micro.toml", m.str());
   write_text_atomic(dir / "calibration.toml", t.str());
   return out;
@@ -362,7 +355,13 @@ CalibrationOutcome read_calibration(const std::filesystem::path& path) {
 }
 
 void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal) {
-  sim = settings_for_draw(sim, material, {cal.parameters.at(0).values[0], cal.parameters.at(1).values[0]});
+  for (const auto& p : cal.parameters) {
+    const auto id = MicroParameter::parse(p.name, "calibration of " + std::string(material_name(material)));
+    if (id.material != material)
+      fail("calibration of " + std::string(material_name(material)), "parameter '" + p.name + "'",
+           "a parameter of " + std::string(material_name(id.material)), "the calibrated material's parameters");
+    id.in(sim) = p.values[0];
+  }
 }
 
 // ---------------------------------------------------------------------------------------

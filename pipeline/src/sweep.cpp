@@ -137,6 +137,28 @@ SimulationRecord read_run_file(const std::filesystem::path& path, const std::str
 // Settings
 // ---------------------------------------------------------------------------------------
 
+std::string MicroParameter::name() const { return std::string(material_name(material)) + "_" + key() + "_Pa"; }
+
+const char* MicroParameter::key() const { return quantity == MicroQuantity::young ? "young" : "bond_strength"; }
+
+double& MicroParameter::in(core::SimulationSettings& s) const {
+  if (s.materials.size() <= static_cast<std::size_t>(material)) s.materials.resize(static_cast<std::size_t>(material) + 1);
+  auto& m = s.materials[static_cast<std::size_t>(material)];
+  return quantity == MicroQuantity::young ? m.young_Pa : m.bond_strength_Pa;
+}
+
+MicroParameter MicroParameter::parse(const std::string& name, const std::string& where) {
+  for (const std::int32_t m : {core::kMatrix, core::kCoating})
+    for (const MicroQuantity q : {MicroQuantity::young, MicroQuantity::bond_strength})
+      if (const MicroParameter p{m, q}; p.name() == name) return p;
+  fail(where, "parameter '" + name + "'", "an unknown micro parameter",
+       "matrix_young_Pa, matrix_bond_strength_Pa, coating_young_Pa or coating_bond_strength_Pa");
+}
+
+std::array<MicroParameter, 2> varied_parameters(std::int32_t material) {
+  return {MicroParameter{material, MicroQuantity::young}, MicroParameter{material, MicroQuantity::bond_strength}};
+}
+
 double ParameterRange::value(double u) const {
   // Linear: lo + u (hi − lo); log: lo (hi/lo)^u (uniform in ln x)
   if (log_scale) return std::exp(std::log(lower) + u * (std::log(upper) - std::log(lower)));
@@ -229,9 +251,9 @@ std::string sweep_settings_toml(const SweepSettings& s) {
 
 std::vector<ParameterRange> sweep_ranges(const SweepSettings& s) {
   const MaterialRanges& r = s.material == core::kCoating ? s.coating : s.matrix;
-  const std::string m = material_name(s.material);
-  return {ParameterRange{m + "_young_Pa", "Pa", r.young_min_Pa, r.young_max_Pa, r.young_log},
-          ParameterRange{m + "_bond_strength_Pa", "Pa", r.bond_strength_min_Pa, r.bond_strength_max_Pa,
+  const auto ids = varied_parameters(s.material);
+  return {ParameterRange{ids[0].name(), "Pa", r.young_min_Pa, r.young_max_Pa, r.young_log},
+          ParameterRange{ids[1].name(), "Pa", r.bond_strength_min_Pa, r.bond_strength_max_Pa,
                          r.bond_strength_log}};
 }
 
@@ -287,9 +309,8 @@ const char* to_string(RunStatus s) {
 core::SimulationSettings settings_for_draw(const core::SimulationSettings& base, std::int32_t material,
                                            const std::vector<double>& params) {
   core::SimulationSettings s = base;
-  if (s.materials.size() <= static_cast<std::size_t>(material)) s.materials.resize(material + 1);
-  s.materials[material].young_Pa = params.at(0);
-  s.materials[material].bond_strength_Pa = params.at(1);
+  const auto ids = varied_parameters(material);
+  for (std::size_t k = 0; k < ids.size(); ++k) ids[k].in(s) = params.at(k);
   return s;
 }
 
@@ -610,6 +631,25 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
     }
   }
   return out;
+}
+
+std::vector<ParameterRange> read_sweep_ranges(const std::filesystem::path& path) {
+  auto f = h5::File::open(path);
+  const auto names = f.read_strings("input_names");
+  const auto units = f.read_strings("input_units");
+  const auto lo = f.read<double>("ranges/lower"), hi = f.read<double>("ranges/upper");
+  const auto lg = f.read<std::int32_t>("ranges/log_scale");
+  if (units.size() != names.size() || lo.size() != names.size() || hi.size() != names.size() || lg.size() != names.size())
+    fail(path.string(), "ranges", "other lengths than input_names (" + std::to_string(names.size()) + ")",
+         "one range per input");
+  std::vector<ParameterRange> out;
+  for (std::size_t i = 0; i < names.size(); ++i) out.push_back({names[i], units[i], lo[i], hi[i], lg[i] != 0});
+  return out;
+}
+
+std::int64_t read_sweep_n_ok(const std::filesystem::path& path) {
+  auto f = h5::File::open(path);
+  return f.has_attr("/", "n_ok") ? f.attr_int("/", "n_ok") : 0;
 }
 
 }  // namespace drilos::pipeline

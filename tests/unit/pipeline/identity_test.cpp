@@ -7,7 +7,9 @@
 
 #include "drilos/core/packing.hpp"
 #include "drilos/pipeline/identity.hpp"
+#include "drilos/base/error.hpp"
 #include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/sweep.hpp"
 
 namespace drilos::pipeline {
 namespace {
@@ -55,6 +57,37 @@ TEST(Identity, PackingSeedChangeIsNamed) {
   ia.add_toml(core::packing_settings_toml(a));
   ib.add_toml(core::packing_settings_toml(b));
   EXPECT_EQ(ib.differences(ia).find("packing.seed: 1 → 7"), 0u) << ib.differences(ia);
+}
+
+}  // namespace
+}  // namespace drilos::pipeline
+
+namespace drilos::pipeline {
+namespace {
+
+// Micro parameters by material and quantity: names round-trip, settings_for_draw and the
+// calibration write the field the name says, whatever their position
+TEST(MicroParameter, NamesRoundTripAndSelectTheirSetting) {
+  for (const std::int32_t m : {core::kMatrix, core::kCoating})
+    for (const MicroQuantity q : {MicroQuantity::young, MicroQuantity::bond_strength}) {
+      const MicroParameter p{m, q};
+      const auto back = MicroParameter::parse(p.name(), "test");
+      EXPECT_EQ(back.material, m);
+      EXPECT_EQ(back.quantity, q);
+    }
+  EXPECT_EQ((MicroParameter{core::kCoating, MicroQuantity::bond_strength}).name(), "coating_bond_strength_Pa");
+  EXPECT_THROW(MicroParameter::parse("x1", "forest.h5"), Error);
+  core::SimulationSettings s;
+  const auto drawn = settings_for_draw(s, core::kCoating, {7e6, 3e5});
+  EXPECT_EQ(drawn.materials[core::kCoating].young_Pa, 7e6);
+  EXPECT_EQ(drawn.materials[core::kCoating].bond_strength_Pa, 3e5);
+  EXPECT_EQ(drawn.materials[core::kMatrix].young_Pa, s.materials[core::kMatrix].young_Pa);
+  // A calibration listing bond strength first still sets each field by name
+  CalibrationOutcome cal;
+  cal.parameters = {{"matrix_bond_strength_Pa", {600, 0, 0}, 600, 0}, {"matrix_young_Pa", {8e6, 0, 0}, 8e6, 0}};
+  apply_calibration(s, core::kMatrix, cal);
+  EXPECT_EQ(s.materials[core::kMatrix].young_Pa, 8e6);
+  EXPECT_EQ(s.materials[core::kMatrix].bond_strength_Pa, 600);
 }
 
 }  // namespace

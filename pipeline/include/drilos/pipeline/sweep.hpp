@@ -30,6 +30,24 @@ class ConfigTable;
 
 namespace drilos::pipeline {
 
+// A micro parameter by what it is, not by its position or a name prefix: a material
+// (core::kMatrix, core::kCoating) and a quantity. Its surrogate input name is
+// "<material>_<quantity>_Pa" (e.g. matrix_young_Pa, coating_bond_strength_Pa).
+enum class MicroQuantity { young, bond_strength };
+struct MicroParameter {
+  std::int32_t material = 0;
+  MicroQuantity quantity = MicroQuantity::young;
+  std::string name() const;                 // surrogate input name
+  const char* key() const;                  // its key in [materials.<m>]: young, bond_strength
+  double& in(core::SimulationSettings& s) const;  // the setting it is [Pa]
+  // From a surrogate input name; throws drilos::Error naming `where` for any other name.
+  static MicroParameter parse(const std::string& name, const std::string& where);
+};
+
+// The two micro parameters a sweep of `material` varies, in the order of its draws:
+// (young, bond_strength).
+std::array<MicroParameter, 2> varied_parameters(std::int32_t material);
+
 // One varied micro parameter: its range in SI units and the scale it is drawn on.
 struct ParameterRange {
   std::string name;        // surrogate input name, e.g. "matrix_young_Pa"
@@ -150,5 +168,10 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
                       const SweepSettings& s, const std::string& identity, const std::string& provenance);
 // The records back from sweep.h5 (all draws, failed ones included).
 std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& path);
+// The ranges the draws of sweep.h5 came from (the inversion's bounds), and its count of
+// successful simulations (the training rows). With write_sweep_file and read_sweep_records
+// these are the pipeline's only readers of the layout (ml::read_sweep reads its training rows).
+std::vector<ParameterRange> read_sweep_ranges(const std::filesystem::path& path);
+std::int64_t read_sweep_n_ok(const std::filesystem::path& path);
 
 }  // namespace drilos::pipeline
