@@ -18,6 +18,7 @@ find_package(Threads REQUIRED)
 add_library(drilos_pipeline STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identity.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sweep.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/range_finding.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stages.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/report.cpp)
 add_library(drilos::pipeline ALIAS drilos_pipeline)

@@ -2,6 +2,7 @@
 // and the two-segment fit are calib's, the simulation is core's; this file moves data
 // between them and files.
 #include "drilos/pipeline/stages.hpp"
+#include "drilos/pipeline/range_finding.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -132,6 +133,7 @@ Preset load_preset(const std::string& name_or_path) {
   p.packing.preset = name_or_path;
   core::read_simulation_settings(doc, p.simulation);
   p.sweep = read_sweep_settings(doc.table("sweep"));
+  p.range_finding = read_range_finding_settings(doc.table("sweep").sub("range_finding"));
   p.train = read_train_settings(doc.table("train"));
   p.calibrate = read_calibrate_settings(doc.table("calibrate"));
   p.pipeline = read_pipeline_settings(doc.table("pipeline"));
@@ -479,9 +481,9 @@ Identity sweep_stage_identity(const core::SimulationSettings& sim, const SweepSe
 }  // namespace
 
 void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& log) {
-  static const std::vector<std::string> kStages = {"pack", "sweep", "train", "calibrate", "resimulate", "report"};
+  static const std::vector<std::string> kStages = {"pack", "ranges", "sweep", "train", "calibrate", "resimulate", "report"};
   if (!o.only.empty() && std::find(kStages.begin(), kStages.end(), o.only) == kStages.end())
-    fail("command line", "--only", "'" + o.only + "'", "pack, sweep, train, calibrate, resimulate or report");
+    fail("command line", "--only", "'" + o.only + "'", "pack, ranges, sweep, train, calibrate, resimulate or report");
   if (o.jobs < -1) fail("command line", "--jobs", std::to_string(o.jobs), "0 (all cores) or a number of simulations ≥ 1");
   const auto& dir = o.out_dir;
   const bool want_coated = preset.pipeline.coated_stage;
@@ -588,6 +590,25 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
     SweepSettings sw = sweep_base;
     sw.material = st.material;
     const auto sweep_file = sdir / "sweep" / "sweep.h5";
+    // ranges: probe the corners and centre of the ranges and widen them towards the targets
+    if (preset.range_finding.enabled && !(other("ranges") && other("sweep"))) {
+      const auto rdir = sdir / "ranges";
+      if (!other("ranges")) {
+        need(st.packing, "ranges");
+        Identity ranges_id = sweep_stage_identity(sim, sw, core::file_hash(st.packing));
+        ranges_id.add_toml(range_finding_toml(preset.range_finding));
+        add_empirical(ranges_id, st.empirical);
+        if (wanted("ranges", st.name + "_ranges", rdir / "ranges.toml", ranges_id)) {
+          timed(st.name + " ranges", [&] {
+            const auto packing = core::load_packing(st.packing);
+            find_ranges(packing, sim, sw, preset.range_finding, st.empirical, rdir, core::file_hash(st.packing), log);
+            done(st.name + "_ranges", ranges_id);
+          });
+        } else skipped(st.name + " ranges");
+      }
+      need(rdir / "ranges.toml", "sweep");
+      (st.material == core::kCoating ? sw.coating : sw.matrix) = read_found_ranges(rdir / "ranges.toml");
+    }
     // sweep: its simulations are the expensive part, so a sweep folder of other settings is
     // refused (naming what changed), never overwritten
     if (!other("sweep")) {

@@ -69,7 +69,7 @@ void write_run_file(const std::filesystem::path& path, const SimulationRecord& r
   {
     auto f = h5::File::create(out.temp_path());
     f.set_attr("/", "identity", identity);
-    f.set_attr("/", "identity_text", identity_text);  // what changed, when a resume is refused
+    if (!identity_text.empty()) f.set_attr("/", "identity_text", identity_text);  // what changed, when a resume is refused
     f.set_attr("/", "index", r.index);
     f.set_attr("/", "status", static_cast<std::int64_t>(r.status));
     f.set_attr("/", "reason", r.reason);
@@ -100,7 +100,7 @@ SimulationRecord read_run_file(const std::filesystem::path& path, const std::str
   if (id != identity) {
     // Name the keys that differ when the file records its settings (files of older sweeps do not)
     std::string changed;
-    if (f.has_attr("/", "identity_text")) {
+    if (!identity_text.empty() && f.has_attr("/", "identity_text")) {
       Identity now, then;
       now.add_toml(identity_text);
       then.add_toml(f.attr_string("/", "identity_text"));
@@ -374,6 +374,13 @@ SimulationRecord run_one(const core::Packing& packing, const core::SimulationSet
 // The sweep
 // ---------------------------------------------------------------------------------------
 
+void write_run_record(const std::filesystem::path& path, const SimulationRecord& r, const std::string& identity) {
+  write_run_file(path, r, identity, "");
+}
+SimulationRecord read_run_record(const std::filesystem::path& path, const std::string& identity) {
+  return read_run_file(path, identity, "");
+}
+
 std::string sweep_identity_text(const core::SimulationSettings& sim, const SweepSettings& s,
                                 const std::string& packing_hash) {
   // Everything that changes a run's result, and nothing that does not (jobs)
@@ -544,7 +551,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
   AtomicFile out(path);
   {
     auto f = h5::File::create(out.temp_path());
-    // The ml reader's layout (README.ml.md)
+    // The ml reader's layout (docs/formats.md §4.2)
     const std::size_t n_ok = run_index.size();
     if (n_ok > 0) {
       f.write("inputs", X.data(), {n_ok, p}, "Pa");

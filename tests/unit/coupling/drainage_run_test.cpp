@@ -141,6 +141,21 @@ TEST_F(RigidDrainage, IsDeterministic) {
 
 // No air–water interface exists before the first invasion: the first step with drained
 // pores is the first with a positive meniscus-driven net force or bridges.
+// The wall-throat setting reaches the run's networks: YADE's inscribed radius on the box-face
+// throats (larger than the exact flat-wall MS-P radius) lets air in along the walls earlier.
+TEST_F(RigidDrainage, InscribedWallThroatsDrainAtLeastAsEarly) {
+  SimulationSettings s = *settings_;
+  s.wall_throat_radius = WallThroatRadius::inscribed;
+  const RunResult yade_like = run_drainage(*packing_, s);
+  ASSERT_EQ(yade_like.steps.size(), result_->steps.size());
+  double most = 0.0;
+  for (std::size_t k = 0; k < result_->steps.size(); ++k) {
+    EXPECT_LE(yade_like.steps[k].saturation, result_->steps[k].saturation + 1e-12) << "pc " << result_->steps[k].pc;
+    most = std::max(most, result_->steps[k].saturation - yade_like.steps[k].saturation);
+  }
+  EXPECT_GT(most, 0.01);
+}
+
 TEST_F(RigidDrainage, BridgesOnlyAfterDrainage) {
   for (const auto& r : result_->steps)
     if (r.saturation > 0.999999) {
@@ -274,10 +289,19 @@ TEST_F(CoupledDrainage, SaturatedSampleShrinksAsSuctionRises) {
       EXPECT_GT(wet[k].strain, wet[k - 1].strain) << "pc " << wet[k].pc;
     }
   }
-  // Roughly proportional to pc (linear elasticity): strain / pc within a factor 2
-  const double first = wet.front().strain / wet.front().pc, last = wet.back().strain / wet.back().pc;
-  EXPECT_GT(last, 0.5 * first);
-  EXPECT_LT(last, 2.0 * first);
+  // Stiffness of the order of the bonded skeleton's: each saturated increment's modulus
+  // Δpc / Δε between 0.02 E and 2 E (an elastic bonded packing gives M ≈ E / 4; the first
+  // steps also seat the frictional contacts between the 8 aggregates, softer; the response
+  // stiffens as they close, so no proportionality is asserted)
+  const double E = settings_->materials[kMatrix].young_Pa;
+  double pc_prev = 0.0, e_prev = 0.0;
+  for (const auto& r : wet) {
+    const double modulus = (r.pc - pc_prev) / (r.strain - e_prev);
+    EXPECT_GT(modulus, 0.02 * E) << "pc " << r.pc;
+    EXPECT_LT(modulus, 2.0 * E) << "pc " << r.pc;
+    pc_prev = r.pc;
+    e_prev = r.strain;
+  }
   // Air invades once pc passes the entry pressures
   EXPECT_LT(st.back().saturation, 0.6);
 }
@@ -309,7 +333,7 @@ TEST_F(CoupledDrainage, ExternalForcesBalanceWallReactions) {
 
 // Bonded aggregates under suction: no grain leaves the sample through its free top (with
 // fluid forces held constant, a grain losing its contacts between air and water was driven
-// out; PHYSICS §5 improved, see SimulationSettings::fluid_update_displacement).
+// out; docs/physics.md §5 improved, see SimulationSettings::fluid_update_displacement).
 TEST_F(CoupledDrainage, NoGrainLeavesThroughTheFreeTop) {
   const double r_max = *std::max_element(packing_->radius.begin(), packing_->radius.end());
   for (std::size_t i = 0; i < packing_->size(); ++i)
@@ -358,7 +382,7 @@ TEST(FluidForcesFollowGrains, LooseGrainsNoLongerBlowTheRunUp) {
   ASSERT_NO_THROW(r = run_drainage(p, s));
   ASSERT_TRUE(r.completed);
   // The lateral walls hold every grain (the top is free: see the fixture test for bonded
-  // grains, and README § coupling on the top layers of this soft unbonded packing thrown
+  // grains, and docs/coupling.md on the top layers of this soft unbonded packing thrown
   // off when it drains at once)
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int a = 0; a < 2; ++a) {
@@ -375,7 +399,7 @@ TEST(FluidForcesFollowGrains, ZeroDisplacementKeepsTheForcesOfTheStep) {
   SimulationSettings s = loose_grain_settings();
   s.drainage.pc_steps = {500.0, 1000.0};
   s.equilibrium_max_steps = 1000;
-  s.fluid_update_displacement = 0.0;  // PHYSICS §5 / YADE: constant through the equilibration
+  s.fluid_update_displacement = 0.0;  // docs/physics.md §5 / YADE: constant through the equilibration
   const RunResult r = run_drainage(p, s);
   for (const auto& st : r.steps) EXPECT_EQ(st.network_updates, 0) << "pc " << st.pc;
 }
@@ -473,8 +497,38 @@ TEST(RunDrainage, NonIncreasingPressuresAreAnError) {
 TEST(RunDrainage, NoReservoirFaceIsAnError) {
   SimulationSettings s;
   s.rigid = true;
-  s.drainage.air_face = -1;
+  s.drainage.air_faces = 0;
   EXPECT_THROW(run_drainage(small_packing(), s), drilos::Error);
 }
 
 }  // namespace
+
+// The soft end of the range finding's limits (particles 1e5 Pa, bonds 10 Pa): large strains
+// and most bonds broken, and still every pressure step to 10 kPa, finite and in the box.
+TEST(SoftEnd, SoftestParticlesAndWeakestBondsRunToTheLastStep) {
+  const Packing p = small_packing();
+  SimulationSettings s = coupled_settings();
+  s.drainage.pc_steps = DrainageSettings::default_pc_steps(1000.0, 10000.0, 1000.0);
+  s.materials[kMatrix].young_Pa = 1e5;
+  s.materials[kMatrix].bond_strength_Pa = 10.0;
+  s.equilibrium_max_steps = 2000;
+  s.lateral = LateralBoundary::kMembrane;
+  const RunResult r = run_drainage(p, s);
+  ASSERT_TRUE(r.completed);
+  ASSERT_EQ(r.steps.size(), s.drainage.pc_steps.size());
+  double strain_max = 0.0;
+  for (const auto& st : r.steps) {
+    EXPECT_TRUE(std::isfinite(st.strain)) << "pc " << st.pc;
+    EXPECT_TRUE(std::isfinite(st.saturation)) << "pc " << st.pc;
+    strain_max = std::max(strain_max, st.strain);
+  }
+  EXPECT_GT(strain_max, 0.01);  // a soft sample: percent strains
+  std::int64_t cracks = 0;
+  for (auto n : r.steps.back().cracks_cum) cracks += n;
+  EXPECT_GT(cracks, static_cast<std::int64_t>(p.bonds.size()) / 4) << "of " << p.bonds.size() << " bonds";
+  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_TRUE(r.final_position[i].allFinite()) << i;
+    EXPECT_LT(r.final_position[i].z(), p.box_hi.z() + 2 * r_max) << "particle " << i;
+  }
+}

@@ -1,7 +1,7 @@
 #pragma once
 // The discrete element engine: soft spheres, linear cohesive-frictional contact law
 // (JCFpm, Scholtès & Donzé 2012), Cundall local damping, leapfrog integration, six planar
-// walls. PHYSICS.md §2.
+// walls. docs/physics.md §2.
 //
 //   Model model = make_model(packing, {matrix_params, coating_params}, settings);
 //   State state = make_state(model, packing);
@@ -49,7 +49,7 @@ struct MaterialParams {
   bool cohesive = true;                        // bonds of this material carry cohesion
 };
 
-// Numerical settings of the engine. Defaults are the paper's (PHYSICS.md §2).
+// Numerical settings of the engine. Defaults are the paper's (docs/physics.md §2).
 struct DemSettings {
   double local_damping = 0.1;     // Cundall local damping coefficient λ [-], 0 = undamped
   double dt_safety = 0.8;         // time step = dt_safety × critical step, in (0, 1] [-]
@@ -63,7 +63,7 @@ struct DemSettings {
   Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
   double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
                                   // runs; report it) [-]
-  int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per ~2000 particles
+  int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per 640 particles
   double wall_young_Pa = 0.0;     // wall stiffness E_w [Pa] in kn = 2 E R E_w R/(E R + E_w R);
                                   // 0 = that of the particle (kn = E R)
   double wall_servo_gain = 0.25;  // stress-controlled walls: displacement per step =
@@ -144,7 +144,7 @@ struct Wall {
 
 enum class CrackMode : std::uint8_t { kTensile = 0, kShear = 1 };
 
-// One broken bond (PHYSICS.md §2 "record every break").
+// One broken bond (docs/physics.md §2 "record every break").
 struct CrackRecord {
   double time_s = 0.0;
   std::int64_t step = 0;

@@ -1,7 +1,8 @@
 #pragma once
-// Observables of a drainage run (PHYSICS §6, paper §2.6–2.7, §3.1, §3.3, Figs. 6, 8–10),
-// computed once per pressure step from plain arrays: sphere centres and radii, crack records,
-// and a minimal pore graph (FlowGraph below) that any pore network maps onto in a few lines.
+// Observables of a drainage run (docs/physics.md §6; paper §2.6–2.7, §3.1, §3.3, Figs. 6,
+// 8–10), computed once per pressure step from plain arrays: sphere centres and radii, crack
+// records, and a minimal pore graph (FlowGraph below) that any pore network maps onto in a
+// few lines.
 // SI units everywhere. Functions that run every pressure step take a caller-owned
 // workspace so that repeated calls do not allocate once the buffers have grown.
 #include <array>
@@ -22,20 +23,8 @@ namespace drilos::core {
 
 using Vec3 = Eigen::Vector3d;
 
-// ---------------------------------------------------------------------------------------
-// Box faces, as bits of a per-pore mask: bit (2 axis + side), side 0 = low, 1 = high.
-// ---------------------------------------------------------------------------------------
-enum FaceBit : std::uint8_t {
-  kFaceXLo = 1u << 0, kFaceXHi = 1u << 1,
-  kFaceYLo = 1u << 2, kFaceYHi = 1u << 3,
-  kFaceZLo = 1u << 4, kFaceZHi = 1u << 5,
-};
-constexpr std::uint8_t face_bit(int axis, int side) {
-  return static_cast<std::uint8_t>(1u << (2 * axis + side));
-}
-
 // =======================================================================================
-// 1. Laser-line height and vertical strain (PHYSICS §6, paper §2.5)
+// 1. Laser-line height and vertical strain (docs/physics.md §6, paper §2.5)
 // =======================================================================================
 struct LaserLineSettings {
   int n_points = 640;       // points on the line (the experiment's laser: 640)
@@ -64,6 +53,44 @@ struct LaserLine {
 void laser_line(std::span<const Vec3> position, std::span<const double> radius,
                 const Vec3& box_lo, const Vec3& box_hi, const LaserLineSettings& settings,
                 LaserLine& line);
+
+// Whole-surface height of the top face, as a profile laser swept over the whole face would
+// see it: an n × n grid of vertical rays at the centres of equal cells covering the central
+// `fraction` of the box's x and y widths; each ray reads the highest cap zc + √(r² − d²) of
+// the grains it meets (d its horizontal distance to the centre), among those with mask 1
+// (empty mask: all). A ray that meets no grain looks through a hole down to the floor and
+// reads box_lo.z. O(n_grains + rays covered); `grid` is reused.
+struct SurfaceGridSettings {
+  int n = 48;              // rays per side [-]
+  double fraction = 0.6;   // central fraction of each horizontal width covered, in (0, 1] [-]
+};
+struct SurfaceGrid {
+  std::vector<double> height;  // [m] n × n, row-major in (y, x)
+  int n_hits = 0;              // rays that met a grain
+  double mean_height = 0.0;    // [m] mean over all rays
+};
+void surface_grid(std::span<const Vec3> position, std::span<const double> radius,
+                  std::span<const std::uint8_t> mask, const Vec3& box_lo, const Vec3& box_hi,
+                  const SurfaceGridSettings& settings, SurfaceGrid& grid);
+
+// Layers of a coated sample, from particle centres (material 1 = coating, 0 = matrix), above
+// the floor z = floor_z [m]:
+//   slab       2 × (mean centre height of the coating grains − floor): exact for a uniform
+//              layer resting on the floor;
+//   interface  from the slab top to the mean centre height of the interface grains (the
+//              matrix grains marked by interface_layer());
+//   matrix     from there to the top surface height `top` [m].
+// NaN heights when a class of grains is missing.
+struct LayerHeights {
+  double slab = 0.0, interface = 0.0, matrix = 0.0;  // [m]
+};
+LayerHeights layer_heights(std::span<const Vec3> position, std::span<const std::int32_t> material,
+                           std::span<const std::uint8_t> interface, double floor_z, double top);
+// Interface layer: the matrix grains whose lowest point (zc − r) lies less than one largest
+// matrix grain diameter above the slab top (2 × mean coating centre height above the floor).
+// Empty when the packing has no coating grain.
+std::vector<std::uint8_t> interface_layer(std::span<const Vec3> position, std::span<const double> radius,
+                                          std::span<const std::int32_t> material, double floor_z);
 
 // Engineering strain with shrinkage positive: e = (h0 − h) / h0   [-]
 inline double engineering_strain(double h, double h0) { return (h0 - h) / h0; }
@@ -173,7 +200,7 @@ struct SpeedStats {
 struct FlowGraph {
   std::span<const Vec3> pore_centre;           // [m] (n_pores)
   std::span<const double> pore_volume;         // [m³] (n_pores) (optional: may be empty)
-  std::span<const std::uint8_t> pore_faces;    // FaceBit mask of box faces a pore touches
+  std::span<const std::uint8_t> pore_faces;    // box faces a pore touches (face_bit(BoxFace) mask)
   std::span<const std::array<std::int32_t, 2>> throat_pores;  // (n_throats)
   std::span<const double> throat_radius;       // [m] inscribed radius (n_throats)
   std::span<const double> throat_area;         // [m²] void area (optional: may be empty)
@@ -182,16 +209,13 @@ struct FlowGraph {
 };
 // Checks sizes and indices; throws drilos::Error naming the first bad entry.
 void validate(const FlowGraph& graph);
-// View of a PoreNetwork (no copy). Its pore_faces bits (face_bit(BoxFace)) are the same as
-// face_bit(axis, side) here; DrainageState::phase (kWater = 1, kAir = 0) is directly the
+// View of a PoreNetwork (no copy). DrainageState::phase (kWater = 1, kAir = 0) is directly the
 // `open` mask of the water-filled network below.
 inline FlowGraph flow_graph_of(const PoreNetwork& net) {
   return FlowGraph{.pore_centre = net.pore_centre, .pore_volume = net.pore_volume,
                    .pore_faces = net.pore_faces, .throat_pores = net.throat_pores,
                    .throat_radius = net.throat_radius, .throat_area = net.throat_area};
 }
-static_assert(face_bit(0, 0) == face_bit(kFaceXmin) && face_bit(0, 1) == face_bit(kFaceXmax) &&
-              face_bit(1, 0) == face_bit(kFaceYmin) && face_bit(2, 1) == face_bit(kFaceZmax));
 
 // =======================================================================================
 // 4. Directional permeability of the water-filled network (pore-network Stokes flow)

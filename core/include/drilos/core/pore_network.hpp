@@ -1,8 +1,9 @@
 #pragma once
-// The pore network of a sphere packing in an axis-aligned box (seed paper §2.2, PHYSICS §3):
-// the regular (weighted Delaunay) triangulation of the sphere centres with weights r², each
-// finite tetrahedron a pore body, each facet between two pores a pore throat. A constant
-// model in the MuJoCo sense: built once from positions, read by drainage and the coupling.
+// The pore network of a sphere packing in an axis-aligned box (seed paper §2.2,
+// docs/physics.md §3): the regular (weighted Delaunay) triangulation of the sphere centres
+// with weights r², each finite tetrahedron a pore body, each facet between two pores a pore
+// throat. A constant model in the MuJoCo sense: built once from positions, read by drainage
+// and the coupling.
 //
 // Boundaries. The box is closed, as in YADE, by six fictitious spheres of radius
 // `fictitious_radius_factor` × the largest box side, tangent to the six faces at their
@@ -33,9 +34,26 @@ enum BoxFace : std::int32_t { kFaceXmin = 0, kFaceXmax, kFaceYmin, kFaceYmax, kF
 constexpr std::int32_t face_vertex_id(std::int32_t face) { return -1 - face; }
 constexpr bool is_face_vertex(std::int32_t id) { return id < 0; }
 constexpr std::int32_t face_of_vertex(std::int32_t id) { return -1 - id; }
+// The face of an axis (0 x, 1 y, 2 z) and side (0 low, 1 high): face = 2 axis + side.
+constexpr BoxFace box_face(int axis, int side) { return static_cast<BoxFace>(2 * axis + side); }
 constexpr std::uint8_t face_bit(std::int32_t face) { return static_cast<std::uint8_t>(1u << face); }
 
+// Entry radius of a wall throat (a throat with a box-face vertex).
+enum class WallThroatRadius : std::uint8_t {
+  // MS-P with the wall as a flat, perfectly wetted solid (contact angle 0), like the
+  // throats between three spheres. Matches the exact MS-P meniscus of a sphere pair on a
+  // plane to 1e-6 (tests WallThroatEntryRadius.*).
+  ms_p,
+  // The throat's inscribed circle (throat_radius), as YADE's
+  // TwoPhaseFlowEngine::computeEffPoreThroatRadius does for facets with a fictitious
+  // vertex: larger than the MS-P radius (R/4 against 0.1435 R for two touching equal spheres
+  // on a plane), so air enters along the walls at lower pc. For comparisons with YADE.
+  inscribed,
+};
+
 struct PoreNetworkSettings {
+  // Entry radius of the throats with a box-face vertex (throat_entry_radius).
+  WallThroatRadius wall_throat_radius = WallThroatRadius::ms_p;
   // Radius of each box-closing fictitious sphere / largest box side [-] (YADE: 5e4). Used
   // for the triangulation's combinatorics only; geometry uses the exact wall planes.
   double fictitious_radius_factor = 5.0e4;
@@ -77,7 +95,8 @@ struct PoreNetwork {
   std::vector<std::array<std::int32_t, 2>> throat_pores;   // the two pores
   std::vector<std::array<std::int32_t, 3>> throat_vertex;  // particle index or face_vertex_id()
   std::vector<double> throat_radius;        // [m] inscribed (Apollonius) circle; 0 if closed
-  std::vector<double> throat_entry_radius;  // [m] MS-P meniscus radius, θ = 0; 0 if closed
+  std::vector<double> throat_entry_radius;  // [m] MS-P meniscus radius, θ = 0; 0 if closed (wall
+                                            // throats: see PoreNetworkSettings::wall_throat_radius)
   bool has_throat_radii = true;             // false: built with compute_throat_radii = false (NaN radii)
   std::vector<double> throat_area;          // [m²] void area of the facet (≥ 0)
   std::vector<Vec3> throat_normal;          // unit normal, from throat_pores[0] to [1]
@@ -133,7 +152,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 // The pore whose triangulation cell contains `point`, -1 if none (outside the box closure).
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point);
 
-// Fluid pressure forces (PHYSICS §5): force_out[i] (resized to n_particles, overwritten)
+// Fluid pressure forces (docs/physics.md §5): force_out[i] (resized to n_particles, overwritten)
 // = Σ over pores p incident to particle i of pore_pressure[p] × pore_force_factor[p][v], the
 // integral of the pore's pressure over the part of the sphere surface inside that pore.
 // Optional wall_force_out (6, overwritten): force on each box face [N].

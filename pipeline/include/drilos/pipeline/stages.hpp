@@ -1,6 +1,6 @@
 #pragma once
-// The pipeline's stages after the sweep (seed §2.6, PHYSICS.md §8), as library calls that the
-// per-stage mains and the chaining command `drilos run` make in-process:
+// The pipeline's stages after the sweep (seed §2.6, docs/physics.md §8), as library calls
+// that the per-stage mains and the chaining command `drilos run` make in-process:
 //   train       sweep.h5 → forest.h5 (one forest per output, 80/20 split, R², importances)
 //   calibrate   forest.h5 + empirical (a, b, c mean ± se) → micro parameters (mean, ±se, cv)
 //   resimulate  packing + calibrated micro parameters → run.h5/curve.csv + fitted a, b, c
@@ -15,6 +15,7 @@
 //
 // Output folder of `drilos run --out DIR`:
 //   DIR/packing.h5, DIR/packing_coated.h5             pack
+//   DIR/<stage>/ranges/probes/*.h5, ranges.toml        ranges     (optional: [sweep.range_finding])
 //   DIR/<stage>/sweep/runs/run_NNNNN.h5, sweep.h5     sweep      (<stage> = matrix, coated)
 //   DIR/<stage>/forest.h5, train.toml, train.json     train
 //   DIR/<stage>/calibration.toml, calibration.json    calibrate
@@ -32,6 +33,7 @@
 #include "drilos/core/drainage_run.hpp"
 #include "drilos/core/packing.hpp"
 #include "drilos/calib/empirical.hpp"
+#include "drilos/pipeline/range_finding.hpp"
 #include "drilos/pipeline/sweep.hpp"
 
 namespace drilos {
@@ -80,6 +82,7 @@ struct Preset {
   core::PackingSettings packing;
   core::SimulationSettings simulation;
   SweepSettings sweep;
+  RangeFindingSettings range_finding;  // [sweep.range_finding]
   TrainSettings train;
   CalibrateSettings calibrate;
   PipelineSettings pipeline;

@@ -1,5 +1,5 @@
 #pragma once
-// The sweep stage (seed §2.6, PHYSICS.md §8): N drainage simulations of one packing with the
+// The sweep stage (seed §2.6, docs/physics.md §8): N drainage simulations of one packing with the
 // micro parameters (particle stiffness E, bond strength σt) of one material drawn in their
 // ranges, the other material's parameters fixed; each simulation's strain–pressure curve is
 // reduced to the macro parameters a, b, c, x* by the two-segment fit (calib). The result,
@@ -156,6 +156,11 @@ struct SweepResult {
 SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettings& sim,
                       const SweepSettings& s, const SweepOptions& options);
 
+// One simulation's file (sweep_dir/runs/run_NNNNN.h5 layout), written atomically, and read
+// back only when it carries `identity` (else drilos::Error naming the file).
+void write_run_record(const std::filesystem::path& path, const SimulationRecord& r, const std::string& identity);
+SimulationRecord read_run_record(const std::filesystem::path& path, const std::string& identity);
+
 // The identity a run file must carry to be resumed (hash of packing, sim and sweep settings),
 // and the text it hashes (stored in each run file, so a refusal names the changed keys).
 std::string sweep_identity_text(const core::SimulationSettings& sim, const SweepSettings& s,
@@ -163,7 +168,7 @@ std::string sweep_identity_text(const core::SimulationSettings& sim, const Sweep
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash);
 
-// sweep.h5 (layout in README.pipe.md) from records (sorted by index); atomic.
+// sweep.h5 (layout in docs/formats.md §5.1) from records (sorted by index); atomic.
 void write_sweep_file(const std::filesystem::path& path, const std::vector<SimulationRecord>& records,
                       const SweepSettings& s, const std::string& identity, const std::string& provenance);
 // The records back from sweep.h5 (all draws, failed ones included).
