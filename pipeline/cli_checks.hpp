@@ -3,6 +3,7 @@
 // converted). CLI11 alone reads "1e20" for an integer option as a number and saturates it
 // to 2^63 − 1; Integer(lo, hi) accepts only a plain decimal integer in [lo, hi].
 #include <charconv>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 
@@ -27,5 +28,19 @@ inline CLI::Validator Integer(std::int64_t lo, std::int64_t hi) {
 
 // Seeds: 0 … 2^63 − 1 (stored as a signed 64-bit HDF5 attribute).
 inline CLI::Validator Seed() { return Integer(0, INT64_MAX); }
+
+// Parses the command line: -1 to go on, else the exit status (0 after --help or --version;
+// 1 after "error: command line: …", the house form, where CLI11 alone exits 105–109).
+inline int parse(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: command line: %s\n", e.what());
+    return 1;
+  }
+}
 
 }  // namespace drilos::cli

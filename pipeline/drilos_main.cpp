@@ -30,7 +30,7 @@ int run(int argc, char** argv) {
       ->check(drilos::cli::Integer(0, 4096));
   run->add_flag("--quiet", quiet, "no per-simulation progress");
   app.set_version_flag("--version", drilos::core::version_string());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = drilos::cli::parse(app, argc, argv); rc >= 0) return rc;
   const auto t0 = std::chrono::steady_clock::now();
   const auto p = drilos::pipeline::load_preset(preset);
   std::cout << "drilos " << drilos::core::version_string() << ": preset " << preset << " (" << p.path.string()

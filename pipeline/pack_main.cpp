@@ -29,7 +29,7 @@ int run(int argc, char** argv) {
   app.add_option("--seed", seed, "seed overriding [packing] seed (non-negative)")->check(drilos::cli::Seed());
   app.add_option("--threads", threads, "OpenMP threads (0: the OpenMP default)")->check(drilos::cli::Integer(0, 4096));
   app.set_version_flag("--version", drilos::core::version_string());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = drilos::cli::parse(app, argc, argv); rc >= 0) return rc;
 
   namespace core = drilos::core;
   if (threads > 0) omp_set_num_threads(threads);

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "drilos/base/main.hpp"
 #include "drilos/core/version.hpp"
 #include "drilos/pipeline/report.hpp"
@@ -20,7 +21,7 @@ int run(int argc, char** argv) {
   app.add_option("--empirical-source", o.empirical_source, "source label of the empirical rows")->capture_default_str();
   app.add_flag("--no-figures", no_figures, "no figure data or gnuplot");
   app.set_version_flag("--version", drilos::core::version_string());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = drilos::cli::parse(app, argc, argv); rc >= 0) return rc;
   o.figures = !no_figures;
   drilos::pipeline::write_report(dir, o, std::cout);
   std::cout << "wrote " << dir << "/report.md and report.json\n";

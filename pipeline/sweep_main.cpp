@@ -37,7 +37,7 @@ int run(int argc, char** argv) {
       ->check(drilos::cli::Integer(0, INT64_MAX));
   app.add_flag("--quiet", quiet, "no progress lines");
   app.set_version_flag("--version", drilos::core::version_string());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = drilos::cli::parse(app, argc, argv); rc >= 0) return rc;
   namespace core = drilos::core;
   namespace pl = drilos::pipeline;
   // The whole document is strict: every section a preset may hold is read, then finish()

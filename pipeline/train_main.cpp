@@ -51,7 +51,7 @@ int run(int argc, char** argv) {
   app.add_option("--permutation-repeats", opt.permutation_repeats, "shuffles per input")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "do not print the report");
   app.set_version_flag("--version", drilos::core::version_string());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = drilos::cli::parse(app, argc, argv); rc >= 0) return rc;
 
   {
     opt.forest.mode = drilos::ml::multi_output_from_string(mode);

@@ -127,10 +127,10 @@ case "$case" in
     ;;
   bad_numbers_refused)
     "$bin/drilos" run --preset ci --jobs -1 --out "$work/a" >"$work/stdout" 2>"$work/stderr"; rc=$?
-    [ "$rc" -ne 0 ] || die "--jobs -1 accepted"
+    [ "$rc" -eq 1 ] || die "--jobs -1: exit status $rc, expected 1"
     grep -q "jobs" "$work/stderr" || die "no message naming --jobs: $(cat "$work/stderr")"
     "$bin/drilos-pack" --preset ci --seed 1e20 --out "$work/b" >"$work/stdout" 2>"$work/stderr"; rc=$?
-    [ "$rc" -ne 0 ] || die "--seed 1e20 accepted"
+    [ "$rc" -eq 1 ] || die "--seed 1e20: exit status $rc, expected 1"
     grep -q "1e20" "$work/stderr" || die "no message naming the seed: $(cat "$work/stderr")"
     [ ! -e "$work/b/packing.h5" ] || die "a packing was made with seed 1e20"
     ;;
