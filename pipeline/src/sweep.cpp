@@ -24,6 +24,7 @@
 #include "drilos/base/random.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/calib/two_segment.hpp"
+#include "drilos/pipeline/identity.hpp"
 #include "drilos/pipeline/sweep_mpi.hpp"
 
 namespace drilos::pipeline {
@@ -64,11 +65,12 @@ std::string run_file_name(std::int64_t index) {
 
 // Per-run file: everything sweep.h5 needs about one draw.
 void write_run_file(const std::filesystem::path& path, const SimulationRecord& r,
-                    const std::string& identity) {
+                    const std::string& identity, const std::string& identity_text) {
   AtomicFile out(path);
   {
     auto f = h5::File::create(out.temp_path());
     f.set_attr("/", "identity", identity);
+    if (!identity_text.empty()) f.set_attr("/", "identity_text", identity_text);  // what changed, when a resume is refused
     f.set_attr("/", "index", r.index);
     f.set_attr("/", "status", static_cast<std::int64_t>(r.status));
     f.set_attr("/", "reason", r.reason);
@@ -92,13 +94,23 @@ void write_run_file(const std::filesystem::path& path, const SimulationRecord& r
 }
 
 // Reads a run file back; `identity` must match (else throws naming the file).
-SimulationRecord read_run_file(const std::filesystem::path& path, const std::string& identity) {
+SimulationRecord read_run_file(const std::filesystem::path& path, const std::string& identity,
+                               const std::string& identity_text) {
   auto f = h5::File::open(path);
   const std::string id = f.attr_string("/", "identity");
-  if (id != identity)
-    fail(path.string(), "attribute identity", id,
+  if (id != identity) {
+    // Name the keys that differ when the file records its settings (files of older sweeps do not)
+    std::string changed;
+    if (!identity_text.empty() && f.has_attr("/", "identity_text")) {
+      Identity now, then;
+      now.add_toml(identity_text);
+      then.add_toml(f.attr_string("/", "identity_text"));
+      changed = "; changed: " + now.differences(then);
+    }
+    fail(path.string(), "attribute identity", id + changed,
          identity + " (this run belongs to another sweep: other packing, settings or draws; "
-                    "remove the sweep folder or use another --out)");
+                    "restore them, remove the sweep folder or use another --out)");
+  }
   SimulationRecord r;
   r.index = f.attr_int("/", "index");
   r.status = static_cast<RunStatus>(f.attr_int("/", "status"));
@@ -125,6 +137,28 @@ SimulationRecord read_run_file(const std::filesystem::path& path, const std::str
 // ---------------------------------------------------------------------------------------
 // Settings
 // ---------------------------------------------------------------------------------------
+
+std::string MicroParameter::name() const { return std::string(material_name(material)) + "_" + key() + "_Pa"; }
+
+const char* MicroParameter::key() const { return quantity == MicroQuantity::young ? "young" : "bond_strength"; }
+
+double& MicroParameter::in(core::SimulationSettings& s) const {
+  if (s.materials.size() <= static_cast<std::size_t>(material)) s.materials.resize(static_cast<std::size_t>(material) + 1);
+  auto& m = s.materials[static_cast<std::size_t>(material)];
+  return quantity == MicroQuantity::young ? m.young_Pa : m.bond_strength_Pa;
+}
+
+MicroParameter MicroParameter::parse(const std::string& name, const std::string& where) {
+  for (const std::int32_t m : {core::kMatrix, core::kCoating})
+    for (const MicroQuantity q : {MicroQuantity::young, MicroQuantity::bond_strength})
+      if (const MicroParameter p{m, q}; p.name() == name) return p;
+  fail(where, "parameter '" + name + "'", "an unknown micro parameter",
+       "matrix_young_Pa, matrix_bond_strength_Pa, coating_young_Pa or coating_bond_strength_Pa");
+}
+
+std::array<MicroParameter, 2> varied_parameters(std::int32_t material) {
+  return {MicroParameter{material, MicroQuantity::young}, MicroParameter{material, MicroQuantity::bond_strength}};
+}
 
 double ParameterRange::value(double u) const {
   // Linear: lo + u (hi − lo); log: lo (hi/lo)^u (uniform in ln x)
@@ -218,9 +252,9 @@ std::string sweep_settings_toml(const SweepSettings& s) {
 
 std::vector<ParameterRange> sweep_ranges(const SweepSettings& s) {
   const MaterialRanges& r = s.material == core::kCoating ? s.coating : s.matrix;
-  const std::string m = material_name(s.material);
-  return {ParameterRange{m + "_young_Pa", "Pa", r.young_min_Pa, r.young_max_Pa, r.young_log},
-          ParameterRange{m + "_bond_strength_Pa", "Pa", r.bond_strength_min_Pa, r.bond_strength_max_Pa,
+  const auto ids = varied_parameters(s.material);
+  return {ParameterRange{ids[0].name(), "Pa", r.young_min_Pa, r.young_max_Pa, r.young_log},
+          ParameterRange{ids[1].name(), "Pa", r.bond_strength_min_Pa, r.bond_strength_max_Pa,
                          r.bond_strength_log}};
 }
 
@@ -276,9 +310,8 @@ const char* to_string(RunStatus s) {
 core::SimulationSettings settings_for_draw(const core::SimulationSettings& base, std::int32_t material,
                                            const std::vector<double>& params) {
   core::SimulationSettings s = base;
-  if (s.materials.size() <= static_cast<std::size_t>(material)) s.materials.resize(material + 1);
-  s.materials[material].young_Pa = params.at(0);
-  s.materials[material].bond_strength_Pa = params.at(1);
+  const auto ids = varied_parameters(material);
+  for (std::size_t k = 0; k < ids.size(); ++k) ids[k].in(s) = params.at(k);
   return s;
 }
 
@@ -343,21 +376,26 @@ SimulationRecord run_one(const core::Packing& packing, const core::SimulationSet
 // ---------------------------------------------------------------------------------------
 
 void write_run_record(const std::filesystem::path& path, const SimulationRecord& r, const std::string& identity) {
-  write_run_file(path, r, identity);
+  write_run_file(path, r, identity, "");
 }
 SimulationRecord read_run_record(const std::filesystem::path& path, const std::string& identity) {
-  return read_run_file(path, identity);
+  return read_run_file(path, identity, "");
 }
 
-std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
-                           const std::string& packing_hash) {
+std::string sweep_identity_text(const core::SimulationSettings& sim, const SweepSettings& s,
+                                const std::string& packing_hash) {
   // Everything that changes a run's result, and nothing that does not (jobs)
   SweepSettings key = s;
   key.jobs = 0;
   core::SimulationSettings sk = sim;
   sk.dem.n_threads = 1;
+  return core::settings_toml(sk) + "\n" + sweep_settings_toml(key) + "\npacking " + packing_hash;
+}
+
+std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
+                           const std::string& packing_hash) {
+  const std::string text = sweep_identity_text(sim, s, packing_hash);
   Hasher h;
-  const std::string text = core::settings_toml(sk) + "\n" + sweep_settings_toml(key) + "\npacking " + packing_hash;
   h.bytes(text.data(), text.size());
   char buf[32];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h.digest()));
@@ -377,6 +415,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   core::SimulationSettings sim = sim_in;
   sim.dem.n_threads = 1;
   const std::string identity = sweep_identity(sim, s, options.packing_hash);
+  const std::string identity_text = sweep_identity_text(sim, s, options.packing_hash) + "\n[input]\npacking = " + options.packing_hash;
   const auto draws = draw_parameters(s);
   const auto runs_dir = options.sweep_dir / "runs";
   std::filesystem::create_directories(runs_dir);
@@ -388,7 +427,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   for (std::size_t i = 0; i < n && options.assigned == nullptr; ++i) {
     const auto path = runs_dir / run_file_name(static_cast<std::int64_t>(i));
     if (!std::filesystem::exists(path)) continue;
-    records[i] = read_run_file(path, identity);
+    records[i] = read_run_file(path, identity, identity_text);
     if (records[i].params != draws[i])
       fail(path.string(), "dataset params", "other values than draw " + std::to_string(i), "the sweep's draw");
     done[i] = 1;
@@ -424,7 +463,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
           r = run_one(packing, sim, s, static_cast<std::int64_t>(i), draws[i]);
         });
         fresh.join();
-        write_run_file(runs_dir / run_file_name(static_cast<std::int64_t>(i)), r, identity);
+        write_run_file(runs_dir / run_file_name(static_cast<std::int64_t>(i)), r, identity, identity_text);
         const std::int64_t f = ++finished;
         if (!options.quiet) {
           std::lock_guard<std::mutex> lock(io_mutex);
@@ -615,6 +654,25 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
     }
   }
   return out;
+}
+
+std::vector<ParameterRange> read_sweep_ranges(const std::filesystem::path& path) {
+  auto f = h5::File::open(path);
+  const auto names = f.read_strings("input_names");
+  const auto units = f.read_strings("input_units");
+  const auto lo = f.read<double>("ranges/lower"), hi = f.read<double>("ranges/upper");
+  const auto lg = f.read<std::int32_t>("ranges/log_scale");
+  if (units.size() != names.size() || lo.size() != names.size() || hi.size() != names.size() || lg.size() != names.size())
+    fail(path.string(), "ranges", "other lengths than input_names (" + std::to_string(names.size()) + ")",
+         "one range per input");
+  std::vector<ParameterRange> out;
+  for (std::size_t i = 0; i < names.size(); ++i) out.push_back({names[i], units[i], lo[i], hi[i], lg[i] != 0});
+  return out;
+}
+
+std::int64_t read_sweep_n_ok(const std::filesystem::path& path) {
+  auto f = h5::File::open(path);
+  return f.has_attr("/", "n_ok") ? f.attr_int("/", "n_ok") : 0;
 }
 
 }  // namespace drilos::pipeline
