@@ -496,7 +496,7 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
   for (std::size_t i = 0; i < n && mpi::size() > 1; ++i) {
     const auto path = runs_dir / run_file_name(static_cast<std::int64_t>(i));
     if (done[i] || !std::filesystem::exists(path)) continue;
-    records[i] = read_run_file(path, identity);
+    records[i] = read_run_file(path, identity, identity_text);
     done[i] = 1;
   }
 

@@ -86,7 +86,11 @@ TEST(FullDisk, ExplicitCloseOfAWrittenFileThrows) {
   const auto dir = fresh_dir("close");
   const int status = in_child_with_file_limit(4 * 1024, [&] {
     auto f = h5::File::create(dir / "a.h5");
-    for (int g = 0; g < 200; ++g) f.create_group("g" + std::to_string(g));
+    for (int g = 0; g < 200; ++g) {
+      std::string name = std::to_string(g);
+      name.insert(name.begin(), 'g');  // (not "g" + …: GCC 12's false -Wrestrict, bug 105329)
+      f.create_group(name);
+    }
     try {
       f.close();
     } catch (const Error&) {

@@ -299,7 +299,9 @@ TEST(ContactKernel, VectorAndScalarLawsAgreeBitForBit) {
     EXPECT_GT(n_wall_contacts, 10u);
     // With rebond, bonds re-formed: more breaks recorded than bonds broken at the end
     const auto n_broken_now = static_cast<std::size_t>(std::count(vec.state.bond_broken.begin(), vec.state.bond_broken.end(), 1));
-    if (rebond) EXPECT_GT(vec.state.cracks.size(), n_broken_now + 10);
+    if (rebond) {
+      EXPECT_GT(vec.state.cracks.size(), n_broken_now + 10);
+    }
     std::printf("%s: %zu tensile and %zu shear breaks, %zu sliding contact samples, %zu wall contact samples\n",
                 rebond ? "rebond" : "no rebond", n_tensile, n_shear, n_sliding, n_wall_contacts);
   }
