@@ -11,19 +11,14 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/hash.hpp"
 #include "drilos/base/toml_config.hpp"
+#include "text_out.hpp"
 
 namespace drilos::pipeline {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+using text::num;
 
 MaterialRanges& ranges_of(SweepSettings& s) { return s.material == core::kCoating ? s.coating : s.matrix; }
 
@@ -92,12 +87,7 @@ void write_result(const std::filesystem::path& path, const RangeFindingResult& r
     const SimulationRecord& p = r.probes[k];
     o << "[[probe]]\nround = " << r.probe_round[k] << "\nyoung = " << num(p.params[0])
       << "\nbond_strength = " << num(p.params[1]) << "\nstatus = \"" << to_string(p.status) << "\"\n";
-    if (!p.reason.empty()) {
-      std::string reason = p.reason;
-      for (char& ch : reason)
-        if (ch == '"' || ch == '\\' || ch == '\n') ch = '\'';
-      o << "reason = \"" << reason << "\"\n";
-    }
+    if (!p.reason.empty()) o << "reason = " << text::quote(p.reason) << "\n";
     o << "a = " << num(p.a) << "\nb = " << num(p.b) << "\nc = " << num(p.c) << "\nx_star = " << num(p.x_star)
       << "\nn_unconverged = " << p.n_unconverged << "\n\n";
   }
@@ -166,10 +156,10 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
         rec = run_one(packing, sim, s, next, params);
         write_run_record(path, rec, id);
       }
-      log << "  " << mname << " ranges: probe " << next << " (round " << round << ") E " << num(params[0])
-          << " Pa, σt " << num(params[1]) << " Pa: "
+      log << "  " << mname << " ranges: probe " << next << " (round " << round << ") E " << text::sig4(params[0])
+          << " Pa, σt " << text::sig4(params[1]) << " Pa: "
           << (rec.status == RunStatus::ok
-                  ? "a " + num(rec.a) + ", b " + num(rec.b) + ", c " + num(rec.c)
+                  ? "a " + text::sig4(rec.a) + ", b " + text::sig4(rec.b) + ", c " + text::sig4(rec.c)
                   : std::string(to_string(rec.status)) + " (" + rec.reason + ")")
           << "\n" << std::flush;
       out.probes.push_back(rec);
@@ -222,17 +212,17 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
   }
   // The verdict, plainly
   if (out.reached) {
-    log << "  " << mname << " ranges: targets inside the response of E " << num(out.found.young_min_Pa) << " … "
-        << num(out.found.young_max_Pa) << " Pa, σt " << num(out.found.bond_strength_min_Pa) << " … "
-        << num(out.found.bond_strength_max_Pa) << " Pa\n";
+    log << "  " << mname << " ranges: targets inside the response of E " << text::sig4(out.found.young_min_Pa) << " … "
+        << text::sig4(out.found.young_max_Pa) << " Pa, σt " << text::sig4(out.found.bond_strength_min_Pa) << " … "
+        << text::sig4(out.found.bond_strength_max_Pa) << " Pa\n";
   } else {
     std::ostringstream w;
     w << "warning: " << mname << " range finding: the empirical a, b, c (mean ± se) are not all inside the "
-      << "response of the ranges tried (E " << num(out.found.young_min_Pa) << " … " << num(out.found.young_max_Pa)
-      << " Pa, σt " << num(out.found.bond_strength_min_Pa) << " … " << num(out.found.bond_strength_max_Pa)
-      << " Pa" << (out.at_limits ? ", the preset's limits" : "") << "); nearest probe: a " << num(out.nearest[0])
-      << ", b " << num(out.nearest[1]) << ", c " << num(out.nearest[2]) << " (targets " << num(out.target[0]) << ", "
-      << num(out.target[1]) << ", " << num(out.target[2]) << "; Eq. 8 objective " << num(100 * out.nearest_objective)
+      << "response of the ranges tried (E " << text::sig4(out.found.young_min_Pa) << " … " << text::sig4(out.found.young_max_Pa)
+      << " Pa, σt " << text::sig4(out.found.bond_strength_min_Pa) << " … " << text::sig4(out.found.bond_strength_max_Pa)
+      << " Pa" << (out.at_limits ? ", the preset's limits" : "") << "); nearest probe: a " << text::sig4(out.nearest[0])
+      << ", b " << text::sig4(out.nearest[1]) << ", c " << text::sig4(out.nearest[2]) << " (targets " << text::sig4(out.target[0]) << ", "
+      << text::sig4(out.target[1]) << ", " << text::sig4(out.target[2]) << "; Eq. 8 objective " << text::sig4(100 * out.nearest_objective)
       << " %)\n";
     log << "  " << w.str();
     std::fputs(w.str().c_str(), stderr);

@@ -42,4 +42,6 @@ inline std::string sig(double v, int digits = 3) {
   return buf;
 }
 
+inline std::string sig4(double v) { return sig(v, 4); }
+
 }  // namespace drilos::pipeline::text
