@@ -79,7 +79,7 @@ void check_settings(const PackingSettings& s) {
     if (!(c.diameter > 0 && c.primary_diameter > 0 && c.primary_diameter < c.diameter))
       bad(p + "primary_diameter", "needs 0 < primary_diameter < diameter");
     if (c.n_primaries < 1 || c.n_sites < 0) bad(p + "n_sites", "needs n_primaries >= 1 and n_sites >= 0");
-    if (static_cast<double>(c.n_primaries) * std::pow(c.primary_diameter / c.diameter, 3) > 0.6)
+    if (static_cast<double>(c.n_primaries) * std::pow(c.primary_diameter / c.diameter, 3) > 0.6 * (1.0 + 1e-12))
       bad(p + "n_primaries", "too many primaries for the shell (solid fraction > 0.6)");
   }
   if (s.coarse.n_sites + s.fine.n_sites < 1) bad("packing.fine.n_sites", "no aggregate site at all");

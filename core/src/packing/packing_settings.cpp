@@ -52,9 +52,10 @@ AggregateClassSettings read_class(const ConfigTable& t, const AggregateClassSett
   c.n_sites = count(t, "n_sites", d.n_sites, 0);
   if (c.primary_diameter >= c.diameter)
     t.fail("primary_diameter", num(c.primary_diameter), "less than diameter = " + num(c.diameter));
-  // Primaries must fit the shell below random close packing (~0.64)
+  // Primaries must fit the shell below random close packing (~0.64); the relative 1e-12
+  // lets a fill of exactly 0.6 in decimal (75 primaries of 0.2 mm in 1 mm) pass its round-off
   const double fill = static_cast<double>(c.n_primaries) * std::pow(c.primary_diameter / c.diameter, 3);
-  if (fill > 0.6)
+  if (fill > 0.6 * (1.0 + 1e-12))
     t.fail("n_primaries", std::to_string(c.n_primaries) + " (shell solid fraction " + num(fill) + ")",
            "n_primaries x (primary_diameter / diameter)^3 <= 0.6 so that they fit the shell");
   return c;

@@ -75,6 +75,11 @@ TEST(PackingSettings, OutOfRangeValuesAreErrors) {
   // 5000 primaries of 0.1 mm do not fit a 1 mm shell
   EXPECT_NE(message_of([] { parse("[packing.coarse]\nprimary_diameter = 1e-4\nn_primaries = 5000\n"); }).find("packing.coarse.n_primaries"),
             std::string::npos);
+  // The limit itself, 0.6 = 75 x 0.2³, is accepted despite its round-off (75 x 0.008 > 0.6
+  // in binary); one primary more is refused
+  EXPECT_EQ(message_of([] { parse("[packing.coarse]\nprimary_diameter = 0.2e-3\nn_primaries = 75\n"); }), "(no error)");
+  EXPECT_NE(message_of([] { parse("[packing.coarse]\nprimary_diameter = 0.2e-3\nn_primaries = 76\n"); }).find("packing.coarse.n_primaries"),
+            std::string::npos);
   EXPECT_NE(message_of([] { parse("[packing.coating]\nporosity = 0.1\n"); }).find("packing.coating.porosity"), std::string::npos);
 }
 
