@@ -2,6 +2,7 @@
 // Table 2, Fig. 7). Formatting only.
 #include "drilos/pipeline/report.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <ostream>
@@ -76,14 +77,16 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
      << ",\n  \"stages\": {";
   const auto gnuplot = opt.figures ? find_gnuplot() : std::filesystem::path{};
   int n_stages = 0;
+  int n_within = 0, n_resim_stages = 0;  // re-simulated values within the empirical se (of 3 per stage)
   for (const auto& paper : kPaper) {
     const auto sdir = dir / paper.name;
     if (!std::filesystem::exists(sdir / "calibration.toml")) continue;
     const auto train = ml::read_train_report(sdir / "train.toml");
     const auto cal = read_calibration(sdir / "calibration.toml");
     const bool have_resim = std::filesystem::exists(sdir / "resim.toml");
-    ResimulationOutcome re;
-    if (have_resim) re = read_resimulation(sdir / "resim.toml");
+    ResimulationSet resims;
+    if (have_resim) resims = read_resimulation(sdir / "resim.toml");
+    const ResimulationOutcome& re = resims.mean();
     const auto records = read_sweep_records(sdir / "sweep" / "sweep.h5");
     const calib::MacroParameters& emp = calib::find_row(rows, opt.empirical_source, cal.treatment, emp_file.string());
     const calib::MacroParameters* paper_sim = nullptr;
@@ -126,11 +129,28 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
        << sig(emp.se_b) << " | " << sig(emp.c) << " ± " << sig(emp.se_c) << " | " << sig(emp.x_star) << " |\n"
        << "| forest at the calibrated point | " << sig(cal.predicted[0][0]) << " | " << sig(cal.predicted[0][1])
        << " | " << sig(cal.predicted[0][2]) << " | |\n";
-    if (have_resim)
-      md << "| drilos re-simulation | " << sig(re.a) << " | " << sig(re.b) << " | " << sig(re.c) << " | "
-         << sig(re.x_star) << " |\n"
-         << "| re-simulation / empirical | " << sig(re.a / emp.a) << " | " << sig(re.b / emp.b) << " | "
+    std::array<bool, 3> within{};
+    if (have_resim) {
+      const char* kLabel[3] = {"mean", "mean + se", "mean − se"};
+      for (std::size_t k = 0; k < (resims.has_se ? 3u : 1u); ++k) {
+        const auto& r = resims.runs[k];
+        md << "| drilos re-simulation at the " << kLabel[k] << " parameters | " << sig(r.a) << " | " << sig(r.b) << " | "
+           << sig(r.c) << " | " << sig(r.x_star) << " |\n";
+      }
+      md << "| re-simulation (mean) / empirical | " << sig(re.a / emp.a) << " | " << sig(re.b / emp.b) << " | "
          << sig(re.c / emp.c) << " | |\n";
+      // Table 2's test: the re-simulated value within the empirical mean ± se
+      const std::array<double, 3> got = {re.a, re.b, re.c}, want = {emp.a, emp.b, emp.c}, se = {emp.se_a, emp.se_b, emp.se_c};
+      md << "| within mean ± se? |";
+      for (std::size_t q = 0; q < 3; ++q) {
+        const bool in = std::abs(got[q] - want[q]) <= se[q];
+        n_within += in ? 1 : 0;
+        within[q] = in;
+        md << " " << (in ? "yes" : "no") << " (" << sig((got[q] - want[q]) / se[q], 3) << " se) |";
+      }
+      md << " |\n";
+      ++n_resim_stages;
+    }
     if (paper_sim)
       md << "| paper re-simulation | " << sig(paper_sim->a) << " | " << sig(paper_sim->b) << " | " << sig(paper_sim->c)
          << " | |\n";
@@ -206,7 +226,9 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
         scores.r2_oob.push_back(train.oob_r2(q));
         scores.mdi.push_back(mdi(q));
       }
-      evidence::figures(md, fdir, paper.name, scores, sdir / "resim" / "curve.csv", emp, gnuplot);
+      std::array<std::filesystem::path, 3> curves;
+      for (std::size_t k = 0; k < 3; ++k) curves[k] = sdir / kResimDirs[k] / "curve.csv";
+      evidence::figures(md, fdir, paper.name, scores, curves, emp, gnuplot);
     }
 
     // JSON
@@ -222,11 +244,23 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
     js << "},\n      \"objective\": " << text::list({cal.objective.begin(), cal.objective.end()}, true)
        << ",\n      \"empirical\": {\"a\": " << jnum(emp.a) << ", \"b\": " << jnum(emp.b) << ", \"c\": " << jnum(emp.c)
        << "},\n      \"resimulated\": ";
-    if (have_resim)
-      js << "{\"a\": " << jnum(re.a) << ", \"b\": " << jnum(re.b) << ", \"c\": " << jnum(re.c) << ", \"x_star\": "
-         << jnum(re.x_star) << ", \"cracks\": [" << re.cracks[0] << ", " << re.cracks[1] << ", " << re.cracks[2] << ", "
-         << re.cracks[3] << "], \"crack_area_m2\": " << jnum(re.crack_area) << "}";
-    else js << "null";
+    if (have_resim) {
+      const auto run_json = [&](const ResimulationOutcome& r) {
+        js << "{\"a\": " << jnum(r.a) << ", \"b\": " << jnum(r.b) << ", \"c\": " << jnum(r.c) << ", \"x_star\": "
+           << jnum(r.x_star) << ", \"cracks\": [" << r.cracks[0] << ", " << r.cracks[1] << ", " << r.cracks[2] << ", "
+           << r.cracks[3] << "], \"crack_area_m2\": " << jnum(r.crack_area);
+      };
+      run_json(re);
+      js << ", \"within_se\": [" << (within[0] ? "true" : "false") << ", " << (within[1] ? "true" : "false") << ", "
+         << (within[2] ? "true" : "false") << "]";
+      if (resims.has_se)
+        for (std::size_t k = 1; k < 3; ++k) {
+          js << ", " << quote(kResimRuns[k]) << ": ";
+          run_json(resims.runs[k]);
+          js << "}";
+        }
+      js << "}";
+    } else js << "null";
     js << ",\n      \"forest\": {";
     for (std::size_t o = 0; o < train.output_names.size(); ++o) {
       const int q = static_cast<int>(o);
@@ -241,10 +275,17 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
   }
   if (n_stages == 0)
     fail((dir / "matrix" / "calibration.toml").string(), "report", "no finished stage", "a pipeline output folder");
-  if (opt.figures)
+  if (n_resim_stages > 0)
+    md << "\n**Re-simulated values within the empirical mean ± se: " << n_within << " of " << 3 * n_resim_stages
+       << "** (paper: 4 of 6 by Table 2).\n";
+  if (opt.figures) {
     evidence::throat_classes(md, dir / "figures", {kPaper[0].name, kPaper[1].name},
                              {dir / kPaper[0].name / "resim" / "run.h5", dir / kPaper[1].name / "resim" / "run.h5"},
                              gnuplot);
+    evidence::pore_structure(md, dir / "figures", {kPaper[0].name, kPaper[1].name},
+                             {dir / kPaper[0].name / "resim" / "curve.csv", dir / kPaper[1].name / "resim" / "curve.csv"},
+                             gnuplot);
+  }
   if (opt.figures && gnuplot.empty()) {
     md << "\nFigures: gnuplot is not installed; the data and scripts are in `figures/` (run `gnuplot *.gp` there).\n";
     log << "  report: gnuplot not found on PATH, figures skipped (data and scripts in " << (dir / "figures").string() << ")\n";

@@ -139,7 +139,7 @@ void response(std::ostream& md, const std::vector<SimulationRecord>& records, co
 }
 
 void figures(std::ostream& md, const std::filesystem::path& fig_dir, const std::string& stage,
-             const ForestScores& forest, const std::filesystem::path& resim_curve,
+             const ForestScores& forest, const std::array<std::filesystem::path, 3>& resim_curves,
              const calib::MacroParameters& emp, const std::filesystem::path& gnuplot) {
   std::filesystem::create_directories(fig_dir);
   // Fig. 7: per output, R² test and OOB, and the MDI importance of each input, as bars
@@ -165,18 +165,37 @@ void figures(std::ostream& md, const std::filesystem::path& fig_dir, const std::
     write_text_atomic(fig_dir / (stage + "_fig7.gp"), gp.str());
     render(md, fig_dir, stage + "_fig7.gp", stage + "_fig7.png", stage + ": R² and importances (Fig. 7)", gnuplot);
   }
-  // Figs. 8–9: the re-simulation per pressure step, with the empirical bilinear curve ± se
-  if (!std::filesystem::exists(resim_curve)) return;
-  const Curve c = read_curve(resim_curve);
+  // Figs. 8–9: the re-simulation per pressure step, with the empirical bilinear curve ± se and
+  // the re-simulations at the mean ± se parameters as the simulation's envelope
+  if (!std::filesystem::exists(resim_curves[0])) return;
+  const Curve c = read_curve(resim_curves[0]);
   const auto* pc = c.column("pc");
   const auto* strain = c.column("strain");
   const auto* speed = c.column("speed_mean");
   if (pc == nullptr || strain == nullptr || speed == nullptr)
-    fail(resim_curve.string(), "header", "no pc, strain or speed_mean column", "a drilos-simulate curve.csv");
+    fail(resim_curves[0].string(), "header", "no pc, strain or speed_mean column", "a drilos-simulate curve.csv");
+  // The ± se runs' strain at the mean run's pressures (same pressure steps: same settings)
+  std::array<std::vector<double>, 2> bound;
+  bool envelope = true;
+  for (std::size_t k = 1; k < 3 && envelope; ++k) {
+    if (!std::filesystem::exists(resim_curves[k])) {
+      envelope = false;
+      break;
+    }
+    const Curve e = read_curve(resim_curves[k]);
+    const auto* epc = e.column("pc");
+    const auto* es = e.column("strain");
+    if (epc == nullptr || es == nullptr || *epc != *pc)
+      fail(resim_curves[k].string(), "pc column", "other pressure steps than " + resim_curves[0].string(),
+           "the pressure steps of the re-simulation at the mean");
+    bound[k - 1] = *es;
+  }
   const char* crack_cols[4] = {"cracks_new_tensile_matrix", "cracks_new_tensile_coating", "cracks_new_shear_matrix",
                                "cracks_new_shear_coating"};
   std::ostringstream dat, gp;
-  dat << "# pc [Pa], strain [-], mean particle speed [m/s], new cracks [-], empirical bilinear: mean, -se, +se [-]\n";
+  dat << "# pc [Pa], strain [-], mean particle speed [m/s], new cracks [-], empirical bilinear: mean, -se, +se [-],"
+         " simulated strain at the mean + se and mean - se parameters [-] (nan: not run)\n";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t k = 0; k < pc->size(); ++k) {
     double cracks = 0.0;
     for (const char* col : crack_cols)
@@ -185,22 +204,72 @@ void figures(std::ostream& md, const std::filesystem::path& fig_dir, const std::
     dat << text::num(x) << " " << text::num((*strain)[k]) << " " << text::num((*speed)[k]) << " " << text::num(cracks)
         << " " << text::num(bilinear(emp.a, emp.b, emp.c, x)) << " "
         << text::num(bilinear(emp.a - emp.se_a, emp.b - emp.se_b, emp.c - emp.se_c, x)) << " "
-        << text::num(bilinear(emp.a + emp.se_a, emp.b + emp.se_b, emp.c + emp.se_c, x)) << "\n";
+        << text::num(bilinear(emp.a + emp.se_a, emp.b + emp.se_b, emp.c + emp.se_c, x)) << " "
+        << text::num(envelope ? bound[0][k] : nan) << " " << text::num(envelope ? bound[1][k] : nan) << "\n";
   }
   write_text_atomic(fig_dir / (stage + "_fig89.dat"), dat.str());
   const std::string d = "'" + stage + "_fig89.dat'";
   gp << "set terminal pngcairo size 900,900\nset output '" << stage << "_fig89.png'\nset multiplot layout 3,1 title '"
      << stage << ": re-simulation at the calibrated micro parameters (paper Figs. 8-9)'\n"
      << "set xlabel 'pressure head [Pa]'\nset grid\nset key top left\n"
-     << "set ylabel 'true strain [-]'\nplot " << d << " using 1:6:7 with filledcurves lc rgb '#dddddd' title 'empirical ± se', "
-     << d << " using 1:5 with lines lw 2 dt 2 title 'empirical bilinear', " << d
-     << " using 1:2 with linespoints lw 2 title 'simulation'\n"
+     << "set ylabel 'true strain [-]'\nplot " << d << " using 1:6:7 with filledcurves lc rgb '#dddddd' title 'empirical ± se', ";
+  if (envelope)
+    gp << d << " using 1:8:9 with filledcurves lc rgb '#9ecae1' fs transparent solid 0.5 title 'simulation at mean ± se', ";
+  gp << d << " using 1:5 with lines lw 2 dt 2 title 'empirical bilinear', " << d
+     << " using 1:2 with linespoints lw 2 title 'simulation at the mean'\n"
      << "set ylabel 'mean particle speed [m/s]'\nset logscale y\nplot " << d << " using 1:3 with linespoints notitle\n"
      << "unset logscale y\nset ylabel 'new cracks per step [-]'\nplot " << d << " using 1:4 with boxes notitle\n"
      << "unset multiplot\n";
   write_text_atomic(fig_dir / (stage + "_fig89.gp"), gp.str());
   render(md, fig_dir, stage + "_fig89.gp", stage + "_fig89.png",
          stage + ": strain, particle speed and cracks per step (Figs. 8–9)", gnuplot);
+}
+
+void pore_structure(std::ostream& md, const std::filesystem::path& fig_dir, const std::vector<std::string>& stages,
+                    const std::vector<std::filesystem::path>& curves, const std::filesystem::path& gnuplot) {
+  const auto any_finite = [](const std::vector<double>* v) {
+    return v != nullptr && std::any_of(v->begin(), v->end(), [](double x) { return std::isfinite(x); });
+  };
+  std::ostringstream table, gp;
+  std::vector<std::string> drawn;
+  for (std::size_t s = 0; s < stages.size() && s < curves.size(); ++s) {
+    if (!std::filesystem::exists(curves[s])) continue;
+    const Curve c = read_curve(curves[s]);
+    const auto* pc = c.column("pc");
+    const auto* area = c.column("section_inter_area");
+    const auto* tort = c.column("tortuosity");
+    if (pc == nullptr || pc->empty() || !(any_finite(area) || any_finite(tort))) continue;
+    const auto at = [](const std::vector<double>* v, std::size_t k) {
+      return v != nullptr && k < v->size() ? (*v)[k] : std::numeric_limits<double>::quiet_NaN();
+    };
+    std::ostringstream dat;
+    dat << "# " << stages[s] << " re-simulation at the mean: pc [Pa], inter-aggregate section area [m2], tortuosity [-]\n";
+    for (std::size_t k = 0; k < pc->size(); ++k)
+      dat << text::num((*pc)[k]) << " " << text::num(at(area, k)) << " " << text::num(at(tort, k)) << "\n";
+    write_text_atomic(fig_dir / (stages[s] + "_fig10.dat"), dat.str());
+    const std::size_t last = pc->size() - 1;
+    table << "| " << stages[s] << " | " << sig(at(area, 0)) << " | " << sig(at(area, last)) << " | "
+          << sig(at(area, last) / at(area, 0), 3) << " | " << sig(at(tort, 0), 4) << " | " << sig(at(tort, last), 4) << " |\n";
+    drawn.push_back(stages[s]);
+  }
+  if (drawn.empty()) return;
+  md << "\n## Inter-aggregate pores and tortuosity (paper Fig. 10)\n\nRe-simulations at the mean: pore area between "
+        "the aggregates on the mid-height section and the geometric tortuosity of the pore network, top to bottom, "
+        "at the first and the last pressure step.\n\n"
+     << "| stage | section area first [m²] | last [m²] | last / first | tortuosity first [-] | last [-] |\n"
+     << "|---|---|---|---|---|---|\n" << table.str();
+  std::filesystem::create_directories(fig_dir);
+  gp << "set terminal pngcairo size 900,700\nset output 'fig10.png'\nset multiplot layout 2,1 title "
+        "'inter-aggregate section area and tortuosity (paper Fig. 10)'\nset xlabel 'pressure head [Pa]'\nset grid\n"
+        "set key top left\nset ylabel 'section area [m^2]'\nplot ";
+  for (std::size_t k = 0; k < drawn.size(); ++k)
+    gp << (k ? ", " : "") << "'" << drawn[k] << "_fig10.dat' using 1:2 with linespoints title '" << drawn[k] << "'";
+  gp << "\nset ylabel 'tortuosity [-]'\nplot ";
+  for (std::size_t k = 0; k < drawn.size(); ++k)
+    gp << (k ? ", " : "") << "'" << drawn[k] << "_fig10.dat' using 1:3 with linespoints title '" << drawn[k] << "'";
+  gp << "\nunset multiplot\n";
+  write_text_atomic(fig_dir / "fig10.gp", gp.str());
+  render(md, fig_dir, "fig10.gp", "fig10.png", "inter-aggregate section area and tortuosity (Fig. 10)", gnuplot);
 }
 
 void throat_classes(std::ostream& md, const std::filesystem::path& fig_dir, const std::vector<std::string>& stages,

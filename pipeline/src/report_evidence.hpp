@@ -6,6 +6,7 @@
 // re-simulation, with the empirical bilinear curve and its se envelope) as data files and
 // gnuplot scripts, rendered when gnuplot is found. Formatting only: every number comes from
 // a file a stage wrote.
+#include <array>
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -38,10 +39,19 @@ struct ForestScores {
 
 // Fig. 7 and Figs. 8–9 of one stage into `fig_dir` (<stage>_fig7.dat/.gp, <stage>_fig89.dat/.gp),
 // rendered to PNG when `gnuplot` is not empty; the markdown image lines go to `md`.
-// `resim_curve` is the re-simulation's curve.csv (skipped when absent).
+// `resim_curves` are the curve.csv of the re-simulations at the mean, mean + se and mean − se
+// parameters: Figs. 8–9 are skipped without the first, drawn without the envelope when
+// either of the others is absent.
 void figures(std::ostream& md, const std::filesystem::path& fig_dir, const std::string& stage,
-             const ForestScores& forest, const std::filesystem::path& resim_curve,
+             const ForestScores& forest, const std::array<std::filesystem::path, 3>& resim_curves,
              const calib::MacroParameters& emp, const std::filesystem::path& gnuplot);
+
+// The paper's Fig. 10: inter-aggregate pore area on the mid-height section [m²] and geometric
+// tortuosity [-] against pressure head, for each stage's re-simulation at the mean (its
+// curve.csv; stages without one, or whose columns are all NaN, are left out), as a table of
+// the first and last values and a two-panel plot (<fig_dir>/fig10.dat/.gp).
+void pore_structure(std::ostream& md, const std::filesystem::path& fig_dir, const std::vector<std::string>& stages,
+                    const std::vector<std::filesystem::path>& curves, const std::filesystem::path& gnuplot);
 
 // The paper's Fig. 6: the throat-size classes P1–P4 of each stage's packing (the initial
 // network of its re-simulation, run.h5 /run/throat_class_count) as a table and a bar chart

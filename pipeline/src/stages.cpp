@@ -230,13 +230,14 @@ CalibrationOutcome calibrate_stage(const std::filesystem::path& forest_file, con
   return read_calibration(dir / "calibration.toml");
 }
 
-void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal) {
+void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal,
+                       std::size_t run) {
   for (const auto& p : cal.parameters) {
     const auto id = MicroParameter::parse(p.name, "calibration of " + std::string(material_name(material)));
     if (id.material != material)
       fail("calibration of " + std::string(material_name(material)), "parameter '" + p.name + "'",
            "a parameter of " + std::string(material_name(id.material)), "the calibrated material's parameters");
-    id.in(sim) = p.values[0];
+    id.in(sim) = p.values.at(run);
   }
 }
 
@@ -244,21 +245,24 @@ void apply_calibration(core::SimulationSettings& sim, std::int32_t material, con
 // resimulate
 // ---------------------------------------------------------------------------------------
 
-ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
-                                     const SweepSettings& sweep, const CalibrationOutcome& cal,
-                                     const std::filesystem::path& dir, const std::string& packing_source) {
+namespace {
+
+// One re-simulation (run k of kResimRuns) into dir/kResimDirs[k]
+ResimulationOutcome resimulate_one(const core::Packing& packing, const core::SimulationSettings& sim,
+                                   const SweepSettings& sweep, const CalibrationOutcome& cal, std::size_t k,
+                                   const std::filesystem::path& dir, const std::string& packing_source) {
   const auto t0 = std::chrono::steady_clock::now();
   core::SimulationSettings s = sim;
-  apply_calibration(s, sweep.material, cal);
-  check_observables(packing, s, packing_source);
+  apply_calibration(s, sweep.material, cal, k);
   s.dem.n_threads = 1;  // one DEM thread, as each sweep simulation (the results do not depend on it)
   core::RunOptions opt;
-  opt.out_dir = dir / "resim";
+  opt.out_dir = dir / kResimDirs[k];
   opt.packing_source = packing_source;
   opt.resume = std::filesystem::exists(opt.out_dir / "checkpoint.h5");
   std::filesystem::create_directories(opt.out_dir);
   const auto run = core::run_drainage(packing, s, opt);
-  if (!run.completed) fail(packing_source, "re-simulation", "an incomplete run", "all pressure steps");
+  if (!run.completed)
+    fail(packing_source, std::string("re-simulation at ") + kResimRuns[k], "an incomplete run", "all pressure steps");
   ResimulationOutcome r;
   r.young_Pa = s.materials[sweep.material].young_Pa;
   r.bond_strength_Pa = s.materials[sweep.material].bond_strength_Pa;
@@ -269,26 +273,25 @@ ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::S
   fs.min_points_per_segment = sweep.min_points_per_segment;
   fs.x_star_min = sweep.x_star_min_Pa;
   fs.x_star_max = sweep.x_star_max_Pa;
-  fs.source = (dir / "resim" / "curve.csv").string();
+  fs.source = (opt.out_dir / "curve.csv").string();
   const auto fit = calib::fit_two_segment(r.pc, r.strain, fs);
   r.a = fit.a, r.b = fit.b, r.c = fit.c, r.x_star = fit.x_star;
   r.se_a = fit.se_a, r.se_b = fit.se_b, r.se_c = fit.se_c, r.r2 = fit.r2;
   r.seconds = seconds_since(t0);
-  std::ostringstream t;
-  t << "# drilos re-simulation with the calibrated micro parameters of " << material_name(sweep.material) << "\n"
-    << "young = " << num(r.young_Pa) << "\nbond_strength = " << num(r.bond_strength_Pa) << "\na = " << num(r.a)
+  return r;
+}
+
+// The keys of one run in resim.toml
+void write_resim_keys(std::ostream& t, const ResimulationOutcome& r) {
+  t << "young = " << num(r.young_Pa) << "\nbond_strength = " << num(r.bond_strength_Pa) << "\na = " << num(r.a)
     << "\nb = " << num(r.b) << "\nc = " << num(r.c) << "\nx_star = " << num(r.x_star) << "\nse_a = " << num(r.se_a)
     << "\nse_b = " << num(r.se_b) << "\nse_c = " << num(r.se_c) << "\nr2 = " << num(r.r2)
     << "\ncracks = " << text::list({double(r.cracks[0]), double(r.cracks[1]), double(r.cracks[2]), double(r.cracks[3])})
     << "\ncrack_area = " << num(r.crack_area) << "\nseconds = " << num(r.seconds) << "\npc = " << text::list(r.pc)
     << "\nstrain = " << text::list(r.strain) << "\n";
-  write_text_atomic(dir / "resim.toml", t.str());
-  return r;
 }
 
-ResimulationOutcome read_resimulation(const std::filesystem::path& path) {
-  auto doc = ConfigFile::load(path);
-  auto t = doc.root();
+ResimulationOutcome read_resim_keys(const ConfigTable& t) {
   ResimulationOutcome r;
   r.young_Pa = t.require<double>("young");
   r.bond_strength_Pa = t.require<double>("bond_strength");
@@ -302,8 +305,45 @@ ResimulationOutcome read_resimulation(const std::filesystem::path& path) {
   r.seconds = t.require<double>("seconds");
   r.pc = t.require<std::vector<double>>("pc");
   r.strain = t.require<std::vector<double>>("strain");
-  doc.finish();
   return r;
+}
+
+}  // namespace
+
+std::array<ResimulationOutcome, 3> resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
+                                                    const SweepSettings& sweep, const CalibrationOutcome& cal,
+                                                    const std::filesystem::path& dir, const std::string& packing_source) {
+  core::SimulationSettings s = sim;
+  s.tortuosity = true;  // Fig. 10 of the report: tortuosity and inter-aggregate section area
+  s.section = true;
+  check_observables(packing, s, packing_source);
+  std::array<ResimulationOutcome, 3> runs;
+  const auto errors = run_on_fresh_threads(sweep.jobs, runs.size(), [&](std::size_t k) {
+    runs[k] = resimulate_one(packing, s, sweep, cal, k, dir, packing_source);
+  });
+  if (!errors.empty()) throw Error(errors.front());
+  std::ostringstream t;
+  t << "# drilos re-simulations with the calibrated micro parameters of " << material_name(sweep.material)
+    << ": at the empirical mean (top level), mean + se [plus_se] and mean − se [minus_se]\n";
+  write_resim_keys(t, runs[0]);
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    t << "\n[" << kResimRuns[k] << "]\n";
+    write_resim_keys(t, runs[k]);
+  }
+  write_text_atomic(dir / "resim.toml", t.str());
+  return runs;
+}
+
+ResimulationSet read_resimulation(const std::filesystem::path& path) {
+  auto doc = ConfigFile::load(path);
+  auto t = doc.root();
+  ResimulationSet set;
+  set.runs[0] = read_resim_keys(t);
+  set.has_se = t.has("plus_se") && t.has("minus_se");
+  if (set.has_se)
+    for (std::size_t k = 1; k < set.runs.size(); ++k) set.runs[k] = read_resim_keys(t.sub(kResimRuns[k]));
+  doc.finish();
+  return set;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -560,20 +600,24 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
       const auto cal = read_calibration(sdir / "calibration.toml");
       Identity resim_id = sweep_stage_identity(sim, sw, core::file_hash(st.packing));
       resim_id.add("input.calibration", core::file_hash(sdir / "calibration.toml"));
+      resim_id.add("resimulate.runs", "mean, plus_se, minus_se; tortuosity and section on");
       const std::string resim_label = st.name + "_resimulate";
       if (wanted("resimulate", resim_label, sdir / "resim.toml", resim_id)) {
         timed(st.name + " resimulate", [&] {
           // A checkpoint of a re-simulation with other settings cannot be resumed: start over
           const auto recorded = Identity::load(id_dir / (resim_label + ".toml"));
           if (recorded && !resim_id.differences(*recorded).empty()) {
-            std::error_code ec;
-            std::filesystem::remove(sdir / "resim" / "checkpoint.h5", ec);
+            for (const char* d : kResimDirs) {
+              std::error_code ec;
+              std::filesystem::remove(sdir / d / "checkpoint.h5", ec);
+            }
           }
           done(resim_label, resim_id);  // the identity of the checkpoint about to be written
           const auto packing = core::load_packing(st.packing);
-          const auto r = resimulate_stage(packing, sim, sw, cal, sdir, st.packing.string());
-          log << "  " << st.name << " resimulate: a " << text::sig(r.a) << " 1/Pa, b " << text::sig(r.b) << " 1/Pa, c "
-              << text::sig(r.c) << "\n";
+          const auto runs = resimulate_stage(packing, sim, sw, cal, sdir, st.packing.string());
+          for (std::size_t k = 0; k < runs.size(); ++k)
+            log << "  " << st.name << " resimulate (" << kResimRuns[k] << "): a " << text::sig(runs[k].a) << " 1/Pa, b "
+                << text::sig(runs[k].b) << " 1/Pa, c " << text::sig(runs[k].c) << "\n";
         });
       } else skipped(st.name + " resimulate");
     }

@@ -132,7 +132,7 @@ set_tests_properties(e2e_train_max_depth_zero_fails PROPERTIES PASS_REGULAR_EXPR
 set(PIPE_OUT ${CMAKE_CURRENT_BINARY_DIR}/pipeline)
 set(PIPE_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME pipeline.ci_whole_chain
-  COMMAND sh -c "rm -rf '${PIPE_OUT}/ci' && $<TARGET_FILE:drilos> run --preset ci --out '${PIPE_OUT}/ci' --quiet && for f in packing.h5 packing_coated.h5 matrix/sweep/sweep.h5 matrix/forest.h5 matrix/train.json matrix/calibration.json matrix/resim/run.h5 matrix/resim/curve.csv coated/sweep/sweep.h5 coated/forest.h5 coated/calibration.toml coated/resim.toml report.md report.json timings.toml; do test -s '${PIPE_OUT}/ci/'$f || { echo missing $f; exit 1; }; done && sh '${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh' '${PIPE_OUT}/ci'")
+  COMMAND sh -c "rm -rf '${PIPE_OUT}/ci' && $<TARGET_FILE:drilos> run --preset ci --out '${PIPE_OUT}/ci' --quiet && for f in packing.h5 packing_coated.h5 matrix/sweep/sweep.h5 matrix/forest.h5 matrix/train.json matrix/calibration.json matrix/resim/run.h5 matrix/resim/curve.csv matrix/resim_plus_se/curve.csv matrix/resim_minus_se/run.h5 coated/resim_plus_se/curve.csv coated/resim_minus_se/curve.csv coated/sweep/sweep.h5 coated/forest.h5 coated/calibration.toml coated/resim.toml report.md report.json timings.toml; do test -s '${PIPE_OUT}/ci/'$f || { echo missing $f; exit 1; }; done && sh '${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh' '${PIPE_OUT}/ci'")
 set_tests_properties(pipeline.ci_whole_chain PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "report ok")
 # Resume: delete the report, rerun: every other stage is skipped, the report comes back
 add_test(NAME pipeline.ci_resume_after_deleting_report

@@ -6,6 +6,13 @@ set -eu
 md="$1/report.md"
 test -s "$md" || { echo "no $md"; exit 1; }
 test -s "$1/report.json" || { echo "no report.json"; exit 1; }
+# The re-simulations at the mean ± se parameters, and the count of values within se
+for s in matrix coated; do
+  grep -q '^\[plus_se\]' "$1/$s/resim.toml" && grep -q '^\[minus_se\]' "$1/$s/resim.toml" ||
+    { echo "no [plus_se]/[minus_se] runs in $1/$s/resim.toml"; exit 1; }
+done
+grep -Eq '^\*\*Re-simulated values within the empirical mean ± se: [0-6] of 6\*\*' "$md" ||
+  { echo "no count of re-simulated values within se in $md"; exit 1; }
 awk -F'|' '
   function inside(v, lo, hi) { return v + 0 >= lo && v + 0 <= hi }
   function trim(s) { gsub(/^ +| +$/, "", s); return s }

@@ -20,7 +20,8 @@
 //   DIR/<stage>/forest.h5, train.toml, train.json     train      (drilos-train's files)
 //   DIR/<stage>/calibration.toml, calibration.json,   calibrate  (drilos-calibrate's files)
 //     calibrated_micro.toml
-//   DIR/<stage>/resim/run.h5, curve.csv; resim.toml   resimulate
+//   DIR/<stage>/resim/run.h5, curve.csv; resim.toml   resimulate (the micro parameters
+//   DIR/<stage>/resim_plus_se/, resim_minus_se/          at the mean, mean + se, mean − se)
 //   DIR/report.md, report.json, figures/*             report
 //   DIR/timings.toml                                  wall time of each stage run in this call
 //   DIR/identity/<stage>.toml                         settings and input hashes of each output
@@ -135,6 +136,10 @@ std::filesystem::path empirical_file(const PipelineSettings& p);
 calib::MacroParameters load_empirical(const PipelineSettings& p, const std::string& treatment);
 
 // ---- resimulate -----------------------------------------------------------------------
+// The three runs of the calibration (calibration_io.hpp): the micro parameters found for the
+// empirical mean, mean + se and mean − se (the paper's Figs. 8–9 show all three).
+inline constexpr const char* kResimRuns[3] = {"mean", "plus_se", "minus_se"};
+inline constexpr const char* kResimDirs[3] = {"resim", "resim_plus_se", "resim_minus_se"};
 struct ResimulationOutcome {
   double a = 0, b = 0, c = 0, x_star = 0;           // fitted on the re-simulated curve
   double se_a = 0, se_b = 0, se_c = 0, r2 = 0;
@@ -144,12 +149,22 @@ struct ResimulationOutcome {
   double young_Pa = 0, bond_strength_Pa = 0;        // what was simulated (varied material)
   double seconds = 0;
 };
-// Runs the drainage with the calibrated parameters (values at the empirical mean) of
-// `material`, writes dir/resim/{run.h5,curve.csv} and dir/resim.toml.
-ResimulationOutcome resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
-                                     const SweepSettings& sweep, const CalibrationOutcome& cal,
-                                     const std::filesystem::path& dir, const std::string& packing_source);
-ResimulationOutcome read_resimulation(const std::filesystem::path& resim_toml);
+// Runs the drainage of `material` with each of the three calibrated parameter sets (at most
+// sweep.jobs at a time, one DEM thread each, as the sweep's draws), with the tortuosity and
+// section observables turned on, whatever `sim` says (the report's Fig. 10); writes
+// dir/<kResimDirs[k]>/{run.h5,curve.csv} and dir/resim.toml, and returns the runs in the
+// order of kResimRuns. Each run resumes from its own checkpoint.
+std::array<ResimulationOutcome, 3> resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
+                                                    const SweepSettings& sweep, const CalibrationOutcome& cal,
+                                                    const std::filesystem::path& dir, const std::string& packing_source);
+// resim.toml: the mean run at the top level, the others in [plus_se] and [minus_se]; a file
+// without those tables (an older layout) gives only the mean (has_se false).
+struct ResimulationSet {
+  std::array<ResimulationOutcome, 3> runs;  // kResimRuns order
+  bool has_se = false;
+  const ResimulationOutcome& mean() const { return runs[0]; }
+};
+ResimulationSet read_resimulation(const std::filesystem::path& resim_toml);
 
 // ---- the whole chain ------------------------------------------------------------------
 struct PipelineOptions {
@@ -161,7 +176,9 @@ struct PipelineOptions {
 // Runs (or resumes) the pipeline of `preset`. Prints one line per stage to `log`.
 void run_pipeline(const Preset& preset, const PipelineOptions& options, std::ostream& log);
 
-// The calibrated parameter of a stage as a simulation setting (the value at the mean).
-void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal);
+// The calibrated parameters of a stage as simulation settings: the values of calibration
+// run `run` (0 mean, 1 mean + se, 2 mean − se; kResimRuns).
+void apply_calibration(core::SimulationSettings& sim, std::int32_t material, const CalibrationOutcome& cal,
+                       std::size_t run = 0);
 
 }  // namespace drilos::pipeline

@@ -1,0 +1,128 @@
+// The report's figures of the re-simulations: Figs. 8–9 with the ± se runs as the simulated
+// envelope, Fig. 10 (inter-aggregate section area and tortuosity against pressure head).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "../../../pipeline/src/report_evidence.hpp"
+#include "drilos/base/error.hpp"
+
+namespace pl = drilos::pipeline;
+
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("drilos_report_evidence_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// A curve.csv in drilos-simulate's layout (the columns the figures read, in another order
+// than drilos-simulate's, with units in the header)
+void write_curve(const std::filesystem::path& f, const std::vector<double>& pc, const std::vector<double>& strain,
+                 const std::vector<std::string>& area, const std::vector<std::string>& tortuosity) {
+  std::ofstream o(f);
+  o << "pc [Pa],saturation [1],strain [1],speed_mean [m/s],tortuosity [1],section_inter_area [m2],"
+       "cracks_new_tensile_matrix [1],cracks_new_shear_coating [1]\n";
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    o << pc[k] << ",1," << strain[k] << ",1e-6," << tortuosity[k] << "," << area[k] << "," << k << ",1\n";
+}
+
+std::vector<std::vector<double>> read_dat(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream r(line);
+    std::vector<double> v;
+    for (std::string w; r >> w;) v.push_back(w == "nan" ? std::nan("") : std::stod(w));
+    rows.push_back(v);
+  }
+  return rows;
+}
+
+pl::evidence::ForestScores scores() { return {{"E"}, {"a"}, {0.9}, {0.8}, {{1.0}}}; }
+
+drilos::calib::MacroParameters target() {
+  drilos::calib::MacroParameters t;
+  t.a = 1e-5, t.se_a = 1e-6, t.b = 1e-6, t.se_b = 1e-7, t.c = 0.01, t.se_c = 1e-3;
+  return t;
+}
+
+}  // namespace
+
+TEST(ReportEvidence, FigsEightNineCarryTheStrainOfThePlusAndMinusSeReSimulationsAtTheMeanRunsPressures) {
+  const auto dir = fresh_dir("fig89");
+  const std::vector<double> pc = {300, 600, 900};
+  write_curve(dir / "mean.csv", pc, {1e-3, 2e-3, 2.5e-3}, {"1e-7", "1e-7", "1e-7"}, {"1.5", "1.5", "1.5"});
+  write_curve(dir / "plus.csv", pc, {1.2e-3, 2.4e-3, 3e-3}, {"1e-7", "1e-7", "1e-7"}, {"1.5", "1.5", "1.5"});
+  write_curve(dir / "minus.csv", pc, {0.8e-3, 1.6e-3, 2e-3}, {"1e-7", "1e-7", "1e-7"}, {"1.5", "1.5", "1.5"});
+  std::ostringstream md;
+  pl::evidence::figures(md, dir / "fig", "matrix", scores(), {dir / "mean.csv", dir / "plus.csv", dir / "minus.csv"},
+                        target(), {});
+  const auto rows = read_dat(dir / "fig" / "matrix_fig89.dat");
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& r : rows) ASSERT_EQ(r.size(), 9u);
+  // pc, strain of the mean run, speed, new cracks (tensile matrix k + shear coating 1)
+  EXPECT_DOUBLE_EQ(rows[1][0], 600);
+  EXPECT_DOUBLE_EQ(rows[1][1], 2e-3);
+  EXPECT_DOUBLE_EQ(rows[2][3], 3.0);
+  // empirical bilinear at 600 Pa: below x* = 0.01 / 9e-6 = 1111 Pa, a x = 6e-3; ± se: (a ∓ se_a) x
+  EXPECT_DOUBLE_EQ(rows[1][4], 6e-3);
+  EXPECT_NEAR(rows[1][5], 5.4e-3, 1e-15);
+  EXPECT_NEAR(rows[1][6], 6.6e-3, 1e-15);
+  // the envelope: + se run, − se run
+  EXPECT_DOUBLE_EQ(rows[2][7], 3e-3);
+  EXPECT_DOUBLE_EQ(rows[2][8], 2e-3);
+  std::ifstream gp(dir / "fig" / "matrix_fig89.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), {});
+  EXPECT_NE(script.find("using 1:8:9 with filledcurves"), std::string::npos) << script;
+
+  // Without the − se run: no envelope (NaN columns, no band in the script)
+  std::ostringstream md2;
+  pl::evidence::figures(md2, dir / "fig", "matrix", scores(), {dir / "mean.csv", dir / "plus.csv", dir / "none.csv"},
+                        target(), {});
+  const auto rows2 = read_dat(dir / "fig" / "matrix_fig89.dat");
+  EXPECT_TRUE(std::isnan(rows2[0][7]) && std::isnan(rows2[0][8]));
+  std::ifstream gp2(dir / "fig" / "matrix_fig89.gp");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(gp2)), {}).find("1:8:9"), std::string::npos);
+
+  // A ± se run on other pressure steps is an error naming its file
+  write_curve(dir / "other.csv", {300, 600, 1200}, {0, 0, 0}, {"0", "0", "0"}, {"1", "1", "1"});
+  try {
+    std::ostringstream md3;
+    pl::evidence::figures(md3, dir / "fig", "matrix", scores(), {dir / "mean.csv", dir / "other.csv", dir / "minus.csv"},
+                          target(), {});
+    FAIL() << "no error";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("other.csv"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReportEvidence, FigTenTabulatesSectionAreaAndTortuosityOfEachStageAndLeavesOutStagesWithoutThem) {
+  const auto dir = fresh_dir("fig10");
+  const std::vector<double> pc = {300, 600, 900};
+  write_curve(dir / "m.csv", pc, {0, 0, 0}, {"4e-7", "3e-7", "5e-7"}, {"1.6", "1.7", "nan"});
+  write_curve(dir / "c.csv", pc, {0, 0, 0}, {"nan", "nan", "nan"}, {"nan", "nan", "nan"});  // observables off
+  std::ostringstream md;
+  pl::evidence::pore_structure(md, dir / "fig", {"matrix", "coated", "missing"},
+                               {dir / "m.csv", dir / "c.csv", dir / "none.csv"}, {});
+  const std::string s = md.str();
+  EXPECT_NE(s.find("| matrix | 4e-07 | 5e-07 | 1.25 | 1.6 | – |"), std::string::npos) << s;
+  EXPECT_EQ(s.find("| coated"), std::string::npos) << s;
+  EXPECT_EQ(s.find("missing"), std::string::npos) << s;
+  const auto rows = read_dat(dir / "fig" / "matrix_fig10.dat");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(rows[1][1], 3e-7);
+  EXPECT_DOUBLE_EQ(rows[1][2], 1.7);
+  EXPECT_FALSE(std::filesystem::exists(dir / "fig" / "coated_fig10.dat"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "fig" / "fig10.gp"));
+  // No stage with the observables: no section at all
+  std::ostringstream none;
+  pl::evidence::pore_structure(none, dir / "fig2", {"coated"}, {dir / "c.csv"}, {});
+  EXPECT_TRUE(none.str().empty());
+  std::filesystem::remove_all(dir);
+}
