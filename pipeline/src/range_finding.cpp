@@ -9,6 +9,7 @@
 
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
+#include "drilos/base/h5.hpp"
 #include "drilos/base/hash.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "text_out.hpp"
@@ -34,6 +35,7 @@ std::string probe_identity(const core::SimulationSettings& sim, std::int32_t mat
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h.digest()));
   return buf;
 }
+
 
 // The 4 corners and the centre (geometric where a range is on a log scale) of the ranges.
 std::vector<std::vector<double>> probe_points(const MaterialRanges& r) {
@@ -71,6 +73,7 @@ void write_result(const std::filesystem::path& path, const RangeFindingResult& r
   o << "reached = " << (r.reached ? "true" : "false") << "      # every target (mean ± se) inside the probes' span\n";
   o << "at_limits = " << (r.at_limits ? "true" : "false") << "\n";
   o << "rounds = " << r.rounds << "\n";
+  o << "n_probes = " << r.probes.size() << "      # probes/probe_00000.h5 …, in the order of [[probe]] below\n";
   o << "nearest_objective = " << num(r.nearest_objective) << "   # Eq. 8 of the probe nearest the target [-]\n";
   o << "nearest_params = [" << num(r.nearest_params.empty() ? kNaN : r.nearest_params[0]) << ", "
     << num(r.nearest_params.size() < 2 ? kNaN : r.nearest_params[1]) << "]   # [Pa] young, bond_strength\n";
@@ -115,6 +118,7 @@ RangeFindingSettings read_range_finding_settings(const ConfigTable& t) {
   };
   limits("young_limits", s.young_min_Pa, s.young_max_Pa);
   limits("bond_strength_limits", s.bond_strength_min_Pa, s.bond_strength_max_Pa);
+  s.reuse_probes = t.get<bool>("reuse_probes", s.reuse_probes);
   return s;
 }
 
@@ -123,7 +127,7 @@ std::string range_finding_toml(const RangeFindingSettings& s) {
   o << "[sweep.range_finding]\nenabled = " << (s.enabled ? "true" : "false") << "\nwiden_factor = "
     << num(s.widen_factor) << "\nmax_rounds = " << s.max_rounds << "\nyoung_limits = [" << num(s.young_min_Pa) << ", "
     << num(s.young_max_Pa) << "]\nbond_strength_limits = [" << num(s.bond_strength_min_Pa) << ", "
-    << num(s.bond_strength_max_Pa) << "]\n";
+    << num(s.bond_strength_max_Pa) << "]\nreuse_probes = " << (s.reuse_probes ? "true" : "false") << "\n";
   return o.str();
 }
 
@@ -158,7 +162,7 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
     std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t index = next + static_cast<std::int64_t>(k);
-      paths[k] = dir / "probes" / ("probe_" + std::to_string(100000 + index).substr(1) + ".h5");
+      paths[k] = probe_path(dir, index);
       ids[k] = probe_identity(sim, s.material, points[k], packing_hash);
       if (std::filesystem::exists(paths[k])) recs[k] = read_run_record(paths[k], ids[k]);
       else todo.push_back(k);
@@ -261,6 +265,44 @@ MaterialRanges read_found_ranges(const std::filesystem::path& ranges_toml) {
         r.bond_strength_max_Pa > r.bond_strength_min_Pa))
     fail(ranges_toml.string(), "found", "inverted or non-positive ranges", "0 < min < max for young and bond_strength");
   return r;
+}
+
+std::filesystem::path probe_path(const std::filesystem::path& dir, std::int64_t index) {
+  return dir / "probes" / ("probe_" + std::to_string(100000 + index).substr(1) + ".h5");
+}
+
+std::vector<SimulationRecord> read_probes(const std::filesystem::path& dir, const core::SimulationSettings& sim,
+                                          std::int32_t material, const std::string& packing_hash) {
+  const auto toml = dir / "ranges.toml";
+  ConfigFile doc = ConfigFile::load(toml);
+  const std::int64_t n = doc.root().require<std::int64_t>("n_probes");
+  if (n < 0 || n > 100000) fail(toml.string(), "n_probes", std::to_string(n), "a count of probes");
+  std::vector<SimulationRecord> probes;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto path = probe_path(dir, k);
+    if (!std::filesystem::exists(path))
+      fail(path.string(), "probe " + std::to_string(k), "a missing file", "probe " + std::to_string(k) + " of " + toml.string());
+    std::vector<double> params;
+    {
+      auto f = h5::File::open(path);
+      params = f.read<double>("params");
+    }
+    if (params.size() != 2) fail(path.string(), "dataset params", std::to_string(params.size()) + " values", "2");
+    probes.push_back(read_run_record(path, probe_identity(sim, material, params, packing_hash)));
+    probes.back().index = k;
+  }
+  return probes;
+}
+
+std::vector<SimulationRecord> probes_inside(const std::vector<SimulationRecord>& probes, const MaterialRanges& r) {
+  // Relative round-off allowance: a corner probe is the range's end itself
+  const auto in = [](double v, double lo, double hi) { return v >= lo * (1 - 1e-12) && v <= hi * (1 + 1e-12); };
+  std::vector<SimulationRecord> out;
+  for (const auto& p : probes)
+    if (p.params.size() == 2 && in(p.params[0], r.young_min_Pa, r.young_max_Pa) &&
+        in(p.params[1], r.bond_strength_min_Pa, r.bond_strength_max_Pa))
+      out.push_back(p);
+  return out;
 }
 
 }  // namespace drilos::pipeline

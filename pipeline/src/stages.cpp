@@ -508,6 +508,7 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
     SweepSettings sw = sweep_base;
     sw.material = st.material;
     const auto sweep_file = sdir / "sweep" / "sweep.h5";
+    std::vector<SimulationRecord> reused;  // range-finding probes taken as sweep draws
     // ranges: probe the corners and centre of the ranges and widen them towards the targets
     if (preset.range_finding.enabled && !(other("ranges") && other("sweep"))) {
       const auto rdir = sdir / "ranges";
@@ -525,14 +526,26 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
         } else skipped(st.name + " ranges");
       }
       need(rdir / "ranges.toml", "sweep");
-      (st.material == core::kCoating ? sw.coating : sw.matrix) = read_found_ranges(rdir / "ranges.toml");
+      const MaterialRanges found = read_found_ranges(rdir / "ranges.toml");
+      (st.material == core::kCoating ? sw.coating : sw.matrix) = found;
+      // The probes inside the found ranges are draws of the sweep: that many fewer are sampled
+      if (preset.range_finding.reuse_probes) {
+        reused = probes_inside(read_probes(rdir, sim, st.material, core::file_hash(st.packing)), found);
+        const auto n_reused = std::min<std::int64_t>(static_cast<std::int64_t>(reused.size()), sw.n_simulations - 1);
+        reused.resize(static_cast<std::size_t>(std::max<std::int64_t>(n_reused, 0)));
+        for (auto& r : reused) r.probe = r.index;
+        sw.n_simulations -= static_cast<std::int64_t>(reused.size());
+      }
     }
     // sweep: its simulations are the expensive part, so a sweep folder of other settings is
     // refused (naming what changed), never overwritten
     if (!other("sweep")) {
       need(st.packing, "sweep");
       const std::string packing_hash = core::file_hash(st.packing);
-      const Identity sweep_id = sweep_stage_identity(sim, sw, packing_hash);
+      Identity sweep_id = sweep_stage_identity(sim, sw, packing_hash);
+      for (const auto& r : reused) {
+        sweep_id.add("input.probe_" + std::to_string(r.probe), core::file_hash(probe_path(sdir / "ranges", r.probe)));
+      }
       const std::string sweep_label = st.name + "_sweep";
       if (std::filesystem::exists(sdir / "sweep" / "runs")) {
         const auto recorded = Identity::load(id_dir / (sweep_label + ".toml"));
@@ -549,10 +562,12 @@ void run_pipeline(const Preset& preset, const PipelineOptions& o, std::ostream& 
           if (!std::filesystem::exists(sdir / "sweep" / "runs")) done(sweep_label, sweep_id);  // before the first run file
           SweepOptions so{.sweep_dir = sdir / "sweep", .packing_hash = packing_hash,
                           .packing_source = st.packing.string(), .quiet = o.quiet};
+          so.reused = reused;
           const auto r = run_sweep(packing, sim, sw, so);
           done(sweep_label, sweep_id);
           log << "  " << st.name << " sweep: " << r.n_ok << " ok, " << r.n_failed << " failed, " << r.n_run_now
-              << " simulated now (" << sw.n_simulations << " draws, " << to_string(sw.sampling) << ")\n";
+              << " simulated now (" << sw.n_simulations << " draws, " << to_string(sw.sampling) << ", "
+              << reused.size() << " range-finding probes reused)\n";
         });
       } else skipped(st.name + " sweep");
     }

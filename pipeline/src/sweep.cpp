@@ -523,6 +523,20 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
     result.records.push_back(records[i]);
   }
   result.complete = result.records.size() == n;
+  // The reused simulations (range-finding probes) after the sampled draws
+  const auto ranges = sweep_ranges(s);
+  for (std::size_t k = 0; k < options.reused.size() && result.complete; ++k) {
+    SimulationRecord r = options.reused[k];
+    for (std::size_t j = 0; j < ranges.size(); ++j)
+      if (j >= r.params.size() || !(r.params[j] >= ranges[j].lower * (1 - 1e-12) && r.params[j] <= ranges[j].upper * (1 + 1e-12)))
+        fail(options.sweep_dir.string(), "reused simulation " + std::to_string(k),
+             ranges[j].name + " = " + (j < r.params.size() ? std::to_string(r.params[j]) : std::string("missing")),
+             "a value inside the sweep's range");
+    r.index = static_cast<std::int64_t>(n + k);
+    if (r.status == RunStatus::ok) ++result.n_ok;
+    else ++result.n_failed;
+    result.records.push_back(std::move(r));
+  }
   if (result.complete) {
     result.sweep_file = options.sweep_dir / "sweep.h5";
     SweepSettings recorded = s;
@@ -568,7 +582,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     if (r.pc.size() > n_steps) n_steps = r.pc.size(), longest = &r;
   std::vector<double> params, macro, strain(n * n_steps, kNaN), sat(n * n_steps, kNaN), area;
   std::vector<std::int32_t> status;
-  std::vector<std::int64_t> index, cracks, unconverged, steps;
+  std::vector<std::int64_t> index, cracks, unconverged, steps, probe;
   std::vector<std::string> reason;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& r = records[i];
@@ -576,6 +590,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     macro.insert(macro.end(), {r.a, r.b, r.c, r.x_star, r.se_a, r.se_b, r.se_c, r.r2});
     status.push_back(static_cast<std::int32_t>(r.status));
     index.push_back(r.index);
+    probe.push_back(r.probe);
     reason.push_back(r.reason.empty() ? "-" : r.reason);
     cracks.insert(cracks.end(), r.cracks.begin(), r.cracks.end());
     area.push_back(r.crack_area);
@@ -612,6 +627,8 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     f.write("draws/crack_area", area, "m2");
     f.write("draws/n_unconverged", unconverged);
     f.write("draws/n_steps", steps);
+    f.write("draws/probe", probe);
+    f.set_attr("draws/probe", "meaning", "range-finding probe this draw reuses (ranges/probes/probe_NNNNN.h5), -1: sampled");
     if (longest != nullptr) {
       f.write("curves/pc", longest->pc, "Pa");
       f.write("curves/strain", strain.data(), {n, n_steps}, "1");
@@ -643,6 +660,7 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
   const auto unconverged = f.read<std::int64_t>("draws/n_unconverged");
   std::vector<double> pc, strain, sat;
   const auto steps = f.read<std::int64_t>("draws/n_steps");
+  const auto probe = f.exists("draws/probe") ? f.read<std::int64_t>("draws/probe") : std::vector<std::int64_t>(n, -1);
   if (f.exists("curves/pc")) {
     pc = f.read<double>("curves/pc");
     strain = f.read<double>("curves/strain");
@@ -660,6 +678,7 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
     for (int k = 0; k < 4; ++k) r.cracks[k] = cracks[i * 4 + k];
     r.crack_area = area[i];
     r.n_unconverged = unconverged[i];
+    r.probe = i < probe.size() ? probe[i] : -1;
     for (std::size_t k = 0; k < pc.size() && static_cast<std::int64_t>(k) < steps[i]; ++k) {
       r.pc.push_back(pc[k]);
       r.strain.push_back(strain[i * pc.size() + k]);

@@ -223,6 +223,12 @@ add_test(NAME pipeline.changed_train_key_redoes_train
   COMMAND sh -c "rm -rf '${PIPE_OUT}/ci_trees' && cp -r '${PIPE_OUT}/ci' '${PIPE_OUT}/ci_trees' && sed 's/^n_trees = 50$/n_trees = 10/' '${PROJECT_SOURCE_DIR}/data/presets/ci.toml' > '${PIPE_OUT}/trees.toml' && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/trees.toml' --out '${PIPE_OUT}/ci_trees' --quiet 2>&1; echo rc=$?; grep -q '^train.n_trees = 10$' '${PIPE_OUT}/ci_trees/identity/matrix_train.toml' && echo identity-updated")
 set_tests_properties(pipeline.changed_train_key_redoes_train PROPERTIES DEPENDS pipeline.report_alone TIMEOUT 300
   PASS_REGULAR_EXPRESSION "matrix sweep: done already, skipped.*matrix train: changed since [^\n]*train.n_trees: 50 → 10[^\n]*: redone.*matrix calibrate: [0-9.]+ s.*rc=.*identity-updated")
+# Range finding's probes reused as sweep draws: on the ci folder with [sweep.range_finding]
+# (one round), each stage's sweep samples 10 - 5 draws and takes the 5 probes
+add_test(NAME pipeline.range_finding_probes_are_sweep_draws
+  COMMAND sh -c "rm -rf '${PIPE_OUT}/ci_reuse' && cp -r '${PIPE_OUT}/ci' '${PIPE_OUT}/ci_reuse' && rm -rf '${PIPE_OUT}/ci_reuse/matrix/sweep' '${PIPE_OUT}/ci_reuse/coated/sweep' && { cat '${PROJECT_SOURCE_DIR}/data/presets/ci.toml'; printf '[sweep.range_finding]\\nenabled = true\\nmax_rounds = 0\\n'; } > '${PIPE_OUT}/reuse.toml' && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/reuse.toml' --out '${PIPE_OUT}/ci_reuse' --only ranges --quiet 2>&1 && $<TARGET_FILE:drilos> run --preset '${PIPE_OUT}/reuse.toml' --out '${PIPE_OUT}/ci_reuse' --only sweep --quiet 2>&1")
+set_tests_properties(pipeline.range_finding_probes_are_sweep_draws PROPERTIES DEPENDS pipeline.report_alone TIMEOUT 400
+  PASS_REGULAR_EXPRESSION "matrix sweep: [0-9]+ ok, [0-9]+ failed, 5 simulated now \\(5 draws, latin_hypercube, 5 range-finding probes reused\\).*coated sweep: [0-9]+ ok, [0-9]+ failed, 5 simulated now \\(5 draws, latin_hypercube, 5 range-finding probes reused\\)")
 # One code path per stage: drilos-train and drilos-calibrate run by hand on the ci folder's
 # matrix sweep and forest write drilos run's files (forest and micro file byte for byte, the
 # TOML and JSON reports but for their time lines)

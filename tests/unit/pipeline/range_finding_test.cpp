@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "../../../pipeline/src/report_evidence.hpp"
+#include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/core/packing_input.hpp"
 #include "drilos/pipeline/range_finding.hpp"
@@ -194,5 +195,70 @@ TEST(ReportEvidence, ThroatClassesOfEachStagesPackingAreTabulatedAsFractions) {
   EXPECT_NE(s.find("| P4 < 1.3e-6 m | 0 (0 %) | 25 (25 %) |"), std::string::npos) << s;
   EXPECT_EQ(s.find("missing"), std::string::npos) << s;
   EXPECT_TRUE(std::filesystem::exists(dir / "figures" / "fig6.dat"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RangeFinding, ProbesInsideTheFoundRangesAreReadBackAndBecomeSweepDrawsAfterTheSampledOnes) {
+  const auto sim = simulation();
+  auto s = sweep();
+  pl::RangeFindingSettings rf;
+  rf.enabled = true;
+  rf.max_rounds = 0;
+  drilos::calib::MacroParameters t;
+  t.a = 1e-3, t.b = 1e-3, t.c = 1.0, t.se_a = t.se_b = t.se_c = 1e-9;
+  std::ostringstream log;
+  const auto dir = fresh_dir("reuse");
+  const auto r = pl::find_ranges(packing(), sim, s, rf, t, dir / "ranges", "hash", log);
+  ASSERT_EQ(r.probes.size(), 5u);
+  // Read back from ranges.toml and the probe files: the same simulations, probe k at index k
+  const auto probes = pl::read_probes(dir / "ranges", sim, s.material, "hash");
+  ASSERT_EQ(probes.size(), 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(probes[k].index, static_cast<std::int64_t>(k));
+    EXPECT_EQ(probes[k].params, r.probes[k].params) << k;
+    EXPECT_EQ(probes[k].strain, r.probes[k].strain) << k;
+    EXPECT_EQ(probes[k].a, r.probes[k].a) << k;
+  }
+  // Another packing's or other settings' probes are refused, naming the file
+  try {
+    pl::read_probes(dir / "ranges", sim, s.material, "other");
+    ADD_FAILURE() << "no error";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("probe_00000.h5"), std::string::npos) << e.what();
+  }
+  // Inside the ranges: all five (corners and centre); a narrower young range keeps the centre
+  EXPECT_EQ(pl::probes_inside(probes, r.found).size(), 5u);
+  pl::MaterialRanges narrow = r.found;
+  narrow.young_min_Pa = 7e6, narrow.young_max_Pa = 8e6;
+  const auto centre = pl::probes_inside(probes, narrow);
+  ASSERT_EQ(centre.size(), 1u);
+  EXPECT_EQ(centre[0].index, 4);
+
+  // A sweep of 3 sampled draws plus the 5 probes: 8 draws, the probes after the sampled ones
+  s.n_simulations = 3;
+  pl::SweepOptions so{.sweep_dir = dir / "sweep", .packing_hash = "hash", .packing_source = "fcc_small"};
+  so.reused = probes;
+  for (auto& p : so.reused) p.probe = p.index;
+  const auto sweep = pl::run_sweep(packing(), sim, s, so);
+  ASSERT_TRUE(sweep.complete);
+  EXPECT_EQ(sweep.n_run_now, 3);  // the probes are not simulated again
+  const auto recs = pl::read_sweep_records(sweep.sweep_file);
+  ASSERT_EQ(recs.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(recs[i].index, static_cast<std::int64_t>(i));
+    EXPECT_EQ(recs[i].probe, i < 3 ? -1 : static_cast<std::int64_t>(i - 3)) << i;
+  }
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(recs[3 + k].params, probes[k].params) << k;
+    EXPECT_EQ(recs[3 + k].a, probes[k].a) << k;
+    EXPECT_EQ(recs[3 + k].strain, probes[k].strain) << k;
+  }
+  EXPECT_EQ(pl::read_sweep_n_ok(sweep.sweep_file), sweep.n_ok);
+  EXPECT_EQ(sweep.n_ok + sweep.n_failed, 8);
+  // A reused simulation outside the sweep's ranges is an error, not a silent training row
+  pl::SweepOptions bad = so;
+  bad.sweep_dir = dir / "sweep_bad";
+  bad.reused[0].params[0] = 1e9;
+  EXPECT_THROW(pl::run_sweep(packing(), sim, s, bad), drilos::Error);
   std::filesystem::remove_all(dir);
 }

@@ -37,6 +37,10 @@ struct RangeFindingSettings {
   // never below what the DEM runs stably: particles down to 1e5 Pa, bonds down to 10 Pa)
   double young_min_Pa = 1e5, young_max_Pa = 9e7;
   double bond_strength_min_Pa = 10.0, bond_strength_max_Pa = 1e15;
+  // The probes inside the found ranges (all of them: ranges only widen) are simulations of the
+  // sweep's settings: the sweep takes them as draws and samples that many fewer
+  // ([sweep] n_simulations counts them), so the stage runs n_simulations in all.
+  bool reuse_probes = true;
 };
 // Reads [sweep.range_finding] (missing keys keep their defaults; bad values name the key).
 RangeFindingSettings read_range_finding_settings(const ConfigTable& t);
@@ -65,5 +69,14 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
                                const std::string& packing_hash, std::ostream& log);
 // The found ranges of a finished range finding (dir/ranges.toml), to sample in the sweep.
 MaterialRanges read_found_ranges(const std::filesystem::path& ranges_toml);
+// The probes of a finished range finding (the n_probes of dir/ranges.toml, from
+// dir/probes/), each read back only if it is a simulation of this packing and these
+// settings (its identity; else drilos::Error naming the file). Probe k has index k.
+std::vector<SimulationRecord> read_probes(const std::filesystem::path& dir, const core::SimulationSettings& sim,
+                                          std::int32_t material, const std::string& packing_hash);
+// dir/probes/probe_NNNNN.h5 of probe `index`.
+std::filesystem::path probe_path(const std::filesystem::path& dir, std::int64_t index);
+// The probes (of read_probes) whose parameters lie inside `ranges` of `material`.
+std::vector<SimulationRecord> probes_inside(const std::vector<SimulationRecord>& probes, const MaterialRanges& ranges);
 
 }  // namespace drilos::pipeline

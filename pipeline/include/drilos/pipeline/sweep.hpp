@@ -126,6 +126,7 @@ struct SimulationRecord {
   double crack_area = 0;                    // [m²] cumulative
   std::int64_t n_unconverged = 0;           // pressure steps that hit the DEM step cap
   double seconds = 0;                       // wall time (not stored in sweep.h5: files depend on seed only)
+  std::int64_t probe = -1;                  // range-finding probe this draw is (−1: a sampled draw)
 };
 
 // The sim settings for draw `params` of material `material` (others unchanged).
@@ -150,6 +151,10 @@ struct SweepOptions {
   bool quiet = true;                        // progress lines on stderr when false
   // MPI rank > 0 (sweep_mpi.cpp): run exactly these draws, no resume scan, no sweep.h5
   const std::vector<std::size_t>* assigned = nullptr;
+  // Finished simulations of these settings taken as draws after the sampled ones (indices
+  // n_simulations, n_simulations + 1, …): the range finding's probes inside the ranges
+  // (their `probe` field set). Each must lie inside the sweep's ranges.
+  std::vector<SimulationRecord> reused;
 };
 
 struct SweepResult {
@@ -177,7 +182,8 @@ std::string sweep_identity_text(const core::SimulationSettings& sim, const Sweep
 std::string sweep_identity(const core::SimulationSettings& sim, const SweepSettings& s,
                            const std::string& packing_hash);
 
-// sweep.h5 (layout in docs/formats.md §5.1) from records (sorted by index); atomic.
+// sweep.h5 (layout in docs/formats.md §5.1) from records (sorted by index); atomic. Its
+// draws/probe dataset says which draws are reused range-finding probes (−1: sampled).
 void write_sweep_file(const std::filesystem::path& path, const std::vector<SimulationRecord>& records,
                       const SweepSettings& s, const std::string& identity, const std::string& provenance);
 // The records back from sweep.h5 (all draws, failed ones included).
