@@ -28,8 +28,12 @@ if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   target_compile_options(drilos_base INTERFACE $<INSTALL_INTERFACE:-march=${DRILOS_ARCH}>)
 endif()
 # Libraries of a sanitizer build (the asan preset) call the ASan and UBSan runtimes: a
-# consumer links them too.
+# consumer links them too, and compiles with them: under -fsanitize=address Eigen allocates
+# through its own aligned malloc (it trusts glibc's alignment only without ASan), so an Eigen
+# vector made in the library and freed in a consumer compiled without ASan is a bad free
+# (found by the asan suite's install test, 2026-12-18).
 if(DRILOS_SANITIZE)
+  target_compile_options(drilos_base INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
   target_link_options(drilos_base INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
 endif()
 

@@ -3,6 +3,7 @@
 // TOML with [drainage], [dem], [materials.*]), --micro (a TOML with [materials.*], e.g.
 // written by drilos-calibrate), then the command-line flags.
 #include <cstdio>
+#include <omp.h>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -85,7 +86,7 @@ int run(int argc, char** argv) {
   app.add_option("--fluid-update", fluid_update,
                  "rebuild the network and fluid forces when a grain has moved this fraction of its radius (0.1; 0: forces constant)");
   app.add_option("--laser-lines", laser_lines, "parallel laser lines averaged for the height (1)");
-  app.add_option("--threads", threads, "OpenMP threads of the DEM (0: all)");
+  app.add_option("--threads", threads, "OpenMP threads of the run: DEM, pore network, observables (0: all)");
   app.add_option("--bridge-law", bridge_law, "laplace_young (default) or toroidal");
   app.add_option("--frames", frames, "pressure-step indices of ParaView frames, comma-separated");
   app.add_option("--frame-every", frame_every, "a ParaView frame every n pressure steps");
@@ -230,6 +231,10 @@ int run(int argc, char** argv) {
   o.quiet = quiet;
   // The fit of an earlier run in this folder is no longer valid once this one starts
   if (!out_dir.empty()) std::filesystem::remove(std::filesystem::path(out_dir) / "macro.toml");
+  // The thread count bounds every OpenMP region of the run (DEM, pore network, observables):
+  // with one DEM thread the network's regions otherwise ran on all cores, and their spin
+  // waits took a quarter of the CPU of a one-thread soft run (perf, 2026-12-18)
+  if (s.dem.n_threads > 0) omp_set_num_threads(s.dem.n_threads);
   const RunResult r = run_drainage(packing, s, o);
   if (!quiet && !r.steps.empty()) {
     const StepRecord& last = r.steps.back();
