@@ -53,6 +53,21 @@ drilos::calib::MacroParameters target_of(const pl::SimulationRecord& r, double s
   return t;
 }
 
+// One probe round, no widening
+pl::RangeFindingSettings one_round() {
+  pl::RangeFindingSettings rf;
+  rf.enabled = true;
+  rf.max_rounds = 0;
+  return rf;
+}
+
+// A target far outside any response (the probes are what is tested, not the verdict)
+drilos::calib::MacroParameters far_target() {
+  drilos::calib::MacroParameters t;
+  t.a = 1e-3, t.b = 1e-3, t.c = 1.0, t.se_a = t.se_b = t.se_c = 1e-9;
+  return t;
+}
+
 }  // namespace
 
 TEST(RangeFinding, TargetsInsideTheFirstProbesKeepTheRanges) {
@@ -128,11 +143,8 @@ TEST(RangeFinding, UnreachableTargetsWidenByTheFactorUpToTheLimitsAndSaySo) {
 TEST(RangeFinding, ProbesRunInParallelGiveTheSequentialProbesBitForBit) {
   const auto sim = simulation();
   auto s = sweep();
-  pl::RangeFindingSettings rf;
-  rf.enabled = true;
-  rf.max_rounds = 0;
-  drilos::calib::MacroParameters t;
-  t.a = 1e-3, t.b = 1e-3, t.c = 1.0, t.se_a = t.se_b = t.se_c = 1e-9;
+  const pl::RangeFindingSettings rf = one_round();
+  const drilos::calib::MacroParameters t = far_target();
   std::ostringstream log;
   s.jobs = 1;
   const auto d1 = fresh_dir("jobs1");
@@ -201,11 +213,8 @@ TEST(ReportEvidence, ThroatClassesOfEachStagesPackingAreTabulatedAsFractions) {
 TEST(RangeFinding, ProbesInsideTheFoundRangesAreReadBackAndBecomeSweepDrawsAfterTheSampledOnes) {
   const auto sim = simulation();
   auto s = sweep();
-  pl::RangeFindingSettings rf;
-  rf.enabled = true;
-  rf.max_rounds = 0;
-  drilos::calib::MacroParameters t;
-  t.a = 1e-3, t.b = 1e-3, t.c = 1.0, t.se_a = t.se_b = t.se_c = 1e-9;
+  const pl::RangeFindingSettings rf = one_round();
+  const drilos::calib::MacroParameters t = far_target();
   std::ostringstream log;
   const auto dir = fresh_dir("reuse");
   const auto r = pl::find_ranges(packing(), sim, s, rf, t, dir / "ranges", "hash", log);
