@@ -317,11 +317,35 @@ std::array<ResimulationOutcome, 3> resimulate_stage(const core::Packing& packing
   s.tortuosity = true;  // Fig. 10 of the report: tortuosity and inter-aggregate section area
   s.section = true;
   check_observables(packing, s, packing_source);
+  // Runs whose parameters equal an earlier run's (bit for bit: the three optima coincide when
+  // the targets lie outside the forest's reach) are not simulated again: their folder gets
+  // a copy of that run's files
+  std::array<std::size_t, 3> same_as = {0, 1, 2};
+  for (std::size_t k = 1; k < 3; ++k)
+    for (std::size_t j = 0; j < k; ++j)
+      if (same_as[k] == k) {
+        bool equal = true;
+        for (const auto& p : cal.parameters) equal = equal && p.values.at(k) == p.values.at(j);
+        if (equal) same_as[k] = j;
+      }
+  std::vector<std::size_t> distinct;
+  for (std::size_t k = 0; k < 3; ++k)
+    if (same_as[k] == k) distinct.push_back(k);
   std::array<ResimulationOutcome, 3> runs;
-  const auto errors = run_on_fresh_threads(sweep.jobs, runs.size(), [&](std::size_t k) {
-    runs[k] = resimulate_one(packing, s, sweep, cal, k, dir, packing_source);
+  const auto errors = run_on_fresh_threads(sweep.jobs, distinct.size(), [&](std::size_t q) {
+    runs[distinct[q]] = resimulate_one(packing, s, sweep, cal, distinct[q], dir, packing_source);
   });
   if (!errors.empty()) throw Error(errors.front());
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (same_as[k] == k) continue;
+    runs[k] = runs[same_as[k]];
+    runs[k].seconds = 0.0;
+    const auto from = dir / kResimDirs[same_as[k]], to = dir / kResimDirs[k];
+    std::filesystem::remove_all(to);
+    std::filesystem::create_directories(to);
+    for (const char* f : {"run.h5", "curve.csv"})
+      std::filesystem::copy_file(from / f, to / f, std::filesystem::copy_options::overwrite_existing);
+  }
   std::ostringstream t;
   t << "# drilos re-simulations with the calibrated micro parameters of " << material_name(sweep.material)
     << ": at the empirical mean (top level), mean + se [plus_se] and mean − se [minus_se]\n";

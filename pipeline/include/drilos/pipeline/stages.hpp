@@ -153,7 +153,9 @@ struct ResimulationOutcome {
 // sweep.jobs at a time, one DEM thread each, as the sweep's draws), with the tortuosity and
 // section observables turned on, whatever `sim` says (the report's Fig. 10); writes
 // dir/<kResimDirs[k]>/{run.h5,curve.csv} and dir/resim.toml, and returns the runs in the
-// order of kResimRuns. Each run resumes from its own checkpoint.
+// order of kResimRuns. Each run resumes from its own checkpoint. A run whose parameters equal
+// an earlier one's (the three optima coincide when the targets are out of reach) is not
+// simulated again: its folder holds a copy of that run's run.h5 and curve.csv (seconds 0).
 std::array<ResimulationOutcome, 3> resimulate_stage(const core::Packing& packing, const core::SimulationSettings& sim,
                                                     const SweepSettings& sweep, const CalibrationOutcome& cal,
                                                     const std::filesystem::path& dir, const std::string& packing_source);
