@@ -126,42 +126,73 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   const std::vector<int> sorted = detail::presort(X);
 
   // Grow every tree; tree t of every group uses derive_seed(seed, t), as scikit-learn's
-  // MultiOutputRegressor does with an integer random_state (same bootstrap per output)
+  // MultiOutputRegressor does with an integer random_state (same bootstrap per output).
+  // Each thread appends its trees to its own arena, sized up front for its share (a tree
+  // has at most 2 m − 1 nodes, m ≈ 0.632 n distinct samples with bootstrap, at most n).
   const int n_tasks = n_groups * s.n_trees;
+  const int n_threads = threads_for(s.n_threads);
   std::vector<detail::GrownTree> grown(static_cast<std::size_t>(n_tasks));
-#pragma omp parallel num_threads(threads_for(s.n_threads))
+  std::vector<detail::TreeArena> arenas(static_cast<std::size_t>(n_threads));
+#pragma omp parallel num_threads(n_threads)
   {
     const auto ws = detail::make_workspace();  // scratch reused by this thread's trees
-#pragma omp for schedule(dynamic, 1)
+    const int tid = omp_get_thread_num();
+    detail::TreeArena& arena = arenas[static_cast<std::size_t>(tid)];
+    {
+      const std::size_t share = static_cast<std::size_t>((n_tasks + omp_get_num_threads() - 1) / omp_get_num_threads());
+      const std::size_t m_max = s.bootstrap ? static_cast<std::size_t>(0.64 * n) + 16 : static_cast<std::size_t>(n);
+      detail::clear_and_reserve_huge(arena.nodes, share * std::min<std::size_t>(2 * m_max, 2 * static_cast<std::size_t>(n)));
+    }
+#pragma omp for schedule(static)
     for (int task = 0; task < n_tasks; ++task) {
       const int g = task / s.n_trees;
       const int t = task % s.n_trees;
       detail::TrainingData data{X.data(), T[g].data(), Yr[g].data(), n, p, k, &sorted};
-      grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)), *ws);
+      grown[task] = detail::grow_tree(data, s, derive_seed(s.seed, static_cast<std::uint64_t>(t)), *ws, arena);
+      grown[task].arena = tid;
     }
   }
 
-  // Concatenate into flat arrays (task order, independent of the thread count)
+  // Concatenate into flat arrays (task order, independent of the thread count). When one
+  // arena holds every tree in task order (one thread), the forest takes its arrays over.
   std::size_t n_nodes = 0, n_leaf_values = 0;
   for (const auto& gt : grown) {
-    n_nodes += gt.nodes.size();
-    n_leaf_values += gt.leaf_values.size();
+    n_nodes += gt.node_end - gt.node_begin;
+    n_leaf_values += gt.leaf_end - gt.leaf_begin;
   }
   if (n_leaf_values > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
       n_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     fail("forest", "size", std::to_string(n_nodes) + " nodes", "< 2^31 nodes and leaf values");
-  detail::clear_and_reserve_huge(forest.nodes_, n_nodes);
-  detail::clear_and_reserve_huge(forest.leaf_values_, n_leaf_values);
-  forest.tree_begin_.push_back(0);
-  for (const auto& gt : grown) {
-    const auto leaf_base = static_cast<std::int32_t>(forest.leaf_values_.size());
-    for (Node nd : gt.nodes) {
-      if (nd.feature < 0 && k > 1) nd.child += leaf_base;
-      forest.nodes_.push_back(nd);
-    }
-    forest.leaf_values_.insert(forest.leaf_values_.end(), gt.leaf_values.begin(), gt.leaf_values.end());
-    forest.tree_begin_.push_back(static_cast<std::int64_t>(forest.nodes_.size()));
+  bool one_arena = true;
+  for (std::size_t task = 0, at = 0; task < grown.size(); ++task) {
+    const auto& gt = grown[task];
+    one_arena = one_arena && gt.arena == grown[0].arena && gt.node_begin == at;
+    at = gt.node_end;
   }
+  forest.tree_begin_.push_back(0);
+  if (one_arena) {
+    detail::TreeArena& a = arenas[static_cast<std::size_t>(grown[0].arena)];
+    forest.nodes_ = std::move(a.nodes);
+    forest.leaf_values_ = std::move(a.leaf_values);
+    for (const auto& gt : grown) forest.tree_begin_.push_back(static_cast<std::int64_t>(gt.node_end));
+  } else {
+    detail::clear_and_reserve_huge(forest.nodes_, n_nodes);
+    detail::clear_and_reserve_huge(forest.leaf_values_, n_leaf_values);
+    for (const auto& gt : grown) {
+      const detail::TreeArena& a = arenas[static_cast<std::size_t>(gt.arena)];
+      // Leaf offsets from the arena's leaf values to the forest's
+      const auto shift = static_cast<std::int64_t>(forest.leaf_values_.size()) - static_cast<std::int64_t>(gt.leaf_begin);
+      for (std::size_t j = gt.node_begin; j < gt.node_end; ++j) {
+        Node nd = a.nodes[j];
+        if (nd.feature < 0 && k > 1) nd.child = static_cast<std::int32_t>(nd.child + shift);
+        forest.nodes_.push_back(nd);
+      }
+      forest.leaf_values_.insert(forest.leaf_values_.end(), a.leaf_values.begin() + static_cast<std::ptrdiff_t>(gt.leaf_begin),
+                                 a.leaf_values.begin() + static_cast<std::ptrdiff_t>(gt.leaf_end));
+      forest.tree_begin_.push_back(static_cast<std::int64_t>(forest.nodes_.size()));
+    }
+  }
+  arenas.clear();
   for (int g = 0; g <= n_groups; ++g) forest.group_tree_begin_.push_back(g * s.n_trees);
 
   // MDI: per tree, each output's decreases normalised to sum 1; mean over trees; renormalised

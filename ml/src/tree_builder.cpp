@@ -151,14 +151,18 @@ void best_split(const LocalData& d, int f, int b, int e, double w_node, const do
     const double pr = sl2 / w_left + sr2 / w_right;
     proxy[j] = px[j] < px[j + 1] ? pr : -1.0;
   }
-  double top = best.proxy;
-  int at = -1;
-  for (int j = j_lo; j <= j_hi; ++j)
-    if (proxy[j] > top) {
-      top = proxy[j];
-      at = j;
-    }
-  if (at < 0) return;
+  // First position of the largest proxy: the maximum (vectorised, lanes of 8; proxies are
+  // finite, so lane order does not matter), then the first position holding it
+  double lane_max[8] = {-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0};
+  int j = j_lo;
+  for (; j + 8 <= j_hi + 1; j += 8)
+    for (int l = 0; l < 8; ++l) lane_max[l] = proxy[j + l] > lane_max[l] ? proxy[j + l] : lane_max[l];
+  double top = -1.0;
+  for (; j <= j_hi; ++j) top = proxy[j] > top ? proxy[j] : top;
+  for (int l = 0; l < 8; ++l) top = lane_max[l] > top ? lane_max[l] : top;
+  if (!(top > best.proxy)) return;
+  int at = j_lo;
+  while (proxy[at] != top) ++at;
   best.proxy = top;
   best.feature = f;
   best.pos = b + at;
@@ -172,7 +176,8 @@ void best_split(const LocalData& d, int f, int b, int e, double w_node, const do
 }
 
 template <int K>
-GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed, Workspace& ws) {
+GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed, Workspace& ws,
+               TreeArena& arena) {
   const int n = data.n;
   const int p = data.p;
   const int k = K > 0 ? K : data.k;
@@ -228,8 +233,15 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   for (int f = 0; f < p; ++f) {
     const int* sorted = data.sorted->data() + static_cast<std::size_t>(f) * n;
     int* out = d.order.data() + static_cast<std::size_t>(f) * m;
-    for (int j = 0; j < n; ++j)
-      if (local_of[sorted[j]] >= 0) *out++ = local_of[sorted[j]];
+    // Branch-free (a third of the samples are not drawn, in no predictable pattern): every
+    // id is written, the cursor advances past drawn ones only. A final undrawn id lands at
+    // most one past this feature's range, inside the n-sized scratch (m < n when any is
+    // undrawn), before the next feature's range is written.
+    for (int j = 0; j < n; ++j) {
+      const int l = local_of[sorted[j]];
+      *out = l;
+      out += l >= 0 ? 1 : 0;
+    }
   }
 
   double s_node[K > 0 ? K : 1], best_s_left[K > 0 ? K : 1];
@@ -254,8 +266,14 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   std::vector<PendingNode>& stack = ws.stack;
   stack.clear();
   stack.push_back({0, 0, m, 0});
-  tree.nodes.reserve(static_cast<std::size_t>(2 * m - 1));  // every leaf holds >= 1 sample
-  tree.nodes.push_back(Node{0.0, -1, 0});
+  // Room for the largest possible tree (every leaf holds >= 1 sample), growing geometrically
+  std::vector<Node>& nodes = arena.nodes;
+  const std::size_t base = nodes.size();
+  if (nodes.capacity() < base + static_cast<std::size_t>(2 * m - 1))
+    nodes.reserve(std::max(2 * nodes.capacity(), base + static_cast<std::size_t>(2 * m - 1)));
+  tree.node_begin = base;
+  tree.leaf_begin = arena.leaf_values.size();
+  nodes.push_back(Node{0.0, -1, 0});
 
   while (!stack.empty()) {
     const PendingNode cur = stack.back();
@@ -320,15 +338,15 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
         const double* yj = d.y.data() + static_cast<std::size_t>(id) * k;
         for (int o = 0; o < k; ++o) acc[o] += d.w[id] * yj[o];
       }
-      Node& nd = tree.nodes[cur.node];
+      Node& nd = nodes[base + cur.node];
       nd.feature = -1;
       if (k == 1) {
         nd.value = acc[0] / w_node;
         nd.child = 0;
       } else {
         nd.value = 0.0;
-        nd.child = static_cast<std::int32_t>(tree.leaf_values.size());
-        for (int o = 0; o < k; ++o) tree.leaf_values.push_back(acc[o] / w_node);
+        nd.child = static_cast<std::int32_t>(arena.leaf_values.size());
+        for (int o = 0; o < k; ++o) arena.leaf_values.push_back(acc[o] / w_node);
       }
       continue;
     }
@@ -366,26 +384,49 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     }
 
     // Children stored next to each other: left = child, right = child + 1
-    const int left = static_cast<int>(tree.nodes.size());
-    tree.nodes.push_back(Node{0.0, -1, 0});
-    tree.nodes.push_back(Node{0.0, -1, 0});
-    Node& nd = tree.nodes[cur.node];
+    const int left = static_cast<int>(nodes.size() - base);
+    nodes.push_back(Node{0.0, -1, 0});
+    nodes.push_back(Node{0.0, -1, 0});
+    Node& nd = nodes[base + cur.node];
     nd.value = best.threshold;
     nd.feature = best.feature;
     nd.child = left;
     stack.push_back({left + 1, mid, cur.e, cur.depth + 1});
     stack.push_back({left, cur.b, mid, cur.depth + 1});
   }
+  tree.node_end = nodes.size();
+  tree.leaf_end = arena.leaf_values.size();
   // Out-of-bag predictions while the tree is hot in cache
+  // (the same leaves as descend(); kLanes samples descend side by side, so that their
+  // dependent loads overlap instead of waiting one after another)
   if (s.bootstrap && s.oob_score) {
-    std::vector<double> x(static_cast<std::size_t>(p));
-    for (int i = 0; i < n; ++i) {
-      if (count[i] > 0) continue;
-      for (int f = 0; f < p; ++f) x[f] = data.X[static_cast<std::size_t>(f) * n + i];
-      const Node* leaf = descend(tree.nodes.data(), x.data());
-      if (k == 1) tree.oob_values.push_back(leaf->value);
-      else
-        for (int o = 0; o < k; ++o) tree.oob_values.push_back(tree.leaf_values[leaf->child + o]);
+    constexpr int kLanes = 16;
+    const Node* tree_nodes = nodes.data() + base;
+    int ids[kLanes], at[kLanes];
+    int i = 0;
+    tree.oob_values.reserve(static_cast<std::size_t>(n - m) * k);
+    while (i < n) {
+      int lanes = 0;
+      for (; i < n && lanes < kLanes; ++i)
+        if (count[i] == 0) ids[lanes++] = i;
+      for (int l = 0; l < lanes; ++l) at[l] = 0;
+      for (bool moving = true; moving;) {
+        moving = false;
+        for (int l = 0; l < lanes; ++l) {
+          const Node& nd = tree_nodes[at[l]];
+          const bool internal = nd.feature >= 0;
+          const double xv = data.X[static_cast<std::size_t>(internal ? nd.feature : 0) * n + ids[l]];
+          const int next = nd.child + (xv > nd.value ? 1 : 0);
+          at[l] = internal ? next : at[l];
+          moving |= internal;
+        }
+      }
+      for (int l = 0; l < lanes; ++l) {
+        const Node& leaf = tree_nodes[at[l]];
+        if (k == 1) tree.oob_values.push_back(leaf.value);
+        else
+          for (int o = 0; o < k; ++o) tree.oob_values.push_back(arena.leaf_values[leaf.child + o]);
+      }
     }
   }
   return tree;
@@ -393,12 +434,13 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
 
 }  // namespace
 
-GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws) {
+GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws,
+                    TreeArena& arena) {
   switch (data.k) {
-    case 1: return grow<1>(data, settings, seed, ws);
-    case 2: return grow<2>(data, settings, seed, ws);
-    case 3: return grow<3>(data, settings, seed, ws);
-    default: return grow<0>(data, settings, seed, ws);
+    case 1: return grow<1>(data, settings, seed, ws, arena);
+    case 2: return grow<2>(data, settings, seed, ws, arena);
+    case 3: return grow<3>(data, settings, seed, ws, arena);
+    default: return grow<0>(data, settings, seed, ws, arena);
   }
 }
 
