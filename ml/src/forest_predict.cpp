@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cassert>
 #include <cstdint>
 #include <cmath>
 #include <limits>
@@ -126,21 +127,17 @@ void Forest::prepare() {
   };
 
   // Descent layout: breadth-first per tree, self-looping leaves
+  // (the per-node arrays are appended in node order, not zero-filled first: one pass over
+  // memory that is fresh and costly to touch on virtual machines)
   detail::clear_and_reserve_huge(walk_nodes_, nodes_.size());
-  walk_nodes_.resize(nodes_.size());
   walk_leaf_value_.clear();
   walk_leaf_offset_.clear();
   leaf_fixed_.clear();
   if (k == 1) {
     detail::clear_and_reserve_huge(walk_leaf_value_, nodes_.size());
-    walk_leaf_value_.resize(nodes_.size(), 0.0);
-    if (exact_sums_) {
-      detail::clear_and_reserve_huge(leaf_fixed_, nodes_.size());
-      leaf_fixed_.resize(nodes_.size(), 0);
-    }
+    if (exact_sums_) detail::clear_and_reserve_huge(leaf_fixed_, nodes_.size());
   } else {
     detail::clear_and_reserve_huge(walk_leaf_offset_, nodes_.size());
-    walk_leaf_offset_.resize(nodes_.size(), 0);
     if (exact_sums_) detail::clear_and_reserve_huge(leaf_fixed_, leaf_values_.size());
     if (exact_sums_)
       for (std::size_t i = 0; i < leaf_values_.size(); ++i)
@@ -152,6 +149,29 @@ void Forest::prepare() {
     for (int t = group_tree_begin_[g]; t < group_tree_begin_[g + 1]; ++t) {
       const Node* tree = nodes_.data() + tree_begin_[t];
       const auto size = static_cast<std::int32_t>(tree_begin_[t + 1] - tree_begin_[t]);
+      // Already breadth-first (as the tree builder numbers the nodes when every feature is
+      // tried): the children of the j-th internal node in node order are 2j + 1, 2j + 2
+      bool breadth_first = true;
+      for (std::int32_t i = 0, next = 1; i < size; ++i)
+        if (tree[i].feature >= 0) {
+          breadth_first = breadth_first && tree[i].child == next;
+          next += 2;
+        }
+      if (breadth_first) {
+        assert(static_cast<std::int64_t>(walk_nodes_.size()) == tree_begin_[t]);  // node order
+        for (std::int32_t i = 0; i < size; ++i) {
+          const Node& nd = tree[i];
+          const bool leaf = nd.feature < 0;
+          walk_nodes_.push_back(leaf ? Node{std::numeric_limits<double>::infinity(), 0, i} : nd);
+          if (k == 1) {
+            walk_leaf_value_.push_back(leaf ? nd.value : 0.0);
+            if (exact_sums_) leaf_fixed_.push_back(leaf ? to_fixed(nd.value, g) : Fixed{0});
+          } else {
+            walk_leaf_offset_.push_back(leaf ? nd.child : 0);
+          }
+        }
+        continue;
+      }
       order.assign(1, 0);
       new_index.assign(static_cast<std::size_t>(size), 0);
       for (std::size_t head = 0; head < order.size(); ++head) {
@@ -162,20 +182,17 @@ void Forest::prepare() {
         new_index[nd.child + 1] = static_cast<std::int32_t>(order.size());
         order.push_back(nd.child + 1);
       }
-      Node* out = walk_nodes_.data() + tree_begin_[t];
+      assert(static_cast<std::int64_t>(walk_nodes_.size()) == tree_begin_[t]);  // node order
       for (std::int32_t i = 0; i < size; ++i) {
         const Node& nd = tree[order[i]];
-        const std::int64_t at = tree_begin_[t] + i;
-        if (nd.feature >= 0) {
-          out[i] = Node{nd.value, nd.feature, new_index[nd.child]};
-          continue;
-        }
-        out[i] = Node{std::numeric_limits<double>::infinity(), 0, i};
+        const bool leaf = nd.feature < 0;
+        if (leaf) walk_nodes_.push_back(Node{std::numeric_limits<double>::infinity(), 0, i});
+        else walk_nodes_.push_back(Node{nd.value, nd.feature, new_index[nd.child]});
         if (k == 1) {
-          walk_leaf_value_[at] = nd.value;
-          if (exact_sums_) leaf_fixed_[at] = to_fixed(nd.value, g);
+          walk_leaf_value_.push_back(leaf ? nd.value : 0.0);
+          if (exact_sums_) leaf_fixed_.push_back(leaf ? to_fixed(nd.value, g) : Fixed{0});
         } else {
-          walk_leaf_offset_[at] = nd.child;
+          walk_leaf_offset_.push_back(leaf ? nd.child : 0);
         }
       }
     }

@@ -56,6 +56,7 @@ struct Prefix {
 
 struct PendingNode {
   int node, b, e, depth;        // node index, its sorted range [b, e), depth
+  int ob, oe;                   // its out-of-bag samples: range [ob, oe) of Workspace::oob_ids
 };
 
 // Scratch of one thread, reused by every tree it grows (sized for n samples once, so
@@ -68,7 +69,9 @@ struct Workspace {
   std::vector<std::uint8_t> goes_left;
   std::vector<int> right_buffer;
   std::vector<int> features;
-  std::vector<PendingNode> stack;
+  std::vector<PendingNode> pending;   // nodes to split: a queue (breadth-first) or a stack
+  std::vector<int> oob_ids;           // out-of-bag sample ids, each node's range contiguous
+  std::vector<int> oob_leaf;          // n: the leaf (local node index) of each out-of-bag sample
 };
 
 void WorkspaceDeleter::operator()(Workspace* ws) const { delete ws; }
@@ -200,6 +203,8 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     ws.goes_left.resize(static_cast<std::size_t>(n));
     ws.right_buffer.resize(static_cast<std::size_t>(n));
     ws.features.resize(static_cast<std::size_t>(p));
+    ws.oob_ids.resize(static_cast<std::size_t>(n));
+    ws.oob_leaf.resize(static_cast<std::size_t>(n));
   }
 
   // Bootstrap counts: n draws with replacement (or every sample once)
@@ -263,9 +268,28 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   const bool all_features = s.max_features <= 0 || s.max_features >= p;
   const int min_leaf = std::max(1, s.min_samples_leaf);
 
-  std::vector<PendingNode>& stack = ws.stack;
-  stack.clear();
-  stack.push_back({0, 0, m, 0});
+  // Breadth-first when every feature is tried: nodes are then numbered in breadth-first
+  // order, the forest's descent layout, and prepare() need not reorder them. With a random
+  // subset of features per node the draws follow the node order, kept depth-first (as
+  // before) so that those trees do not change. The split of a node depends on its samples
+  // only, so both orders grow the same tree.
+  const bool breadth_first = all_features;
+  std::vector<PendingNode>& pending = ws.pending;
+  pending.clear();
+  if (breadth_first) pending.reserve(static_cast<std::size_t>(2 * m - 1));
+  // Out-of-bag samples travel down with the splits (x > threshold goes right, as in
+  // descend()), so that each one's leaf is known when the tree is done
+  const bool track_oob = s.bootstrap && s.oob_score;
+  std::vector<int>& oob_ids = ws.oob_ids;
+  std::vector<int>& oob_leaf = ws.oob_leaf;
+  int n_oob = 0;
+  if (track_oob)
+    for (int i = 0; i < n; ++i) {
+      oob_ids[n_oob] = i;
+      n_oob += count[i] == 0 ? 1 : 0;
+    }
+  pending.push_back({0, 0, m, 0, 0, n_oob});
+  std::size_t head = 0;  // next node of the queue (breadth-first)
   // Room for the largest possible tree (every leaf holds >= 1 sample), growing geometrically
   std::vector<Node>& nodes = arena.nodes;
   const std::size_t base = nodes.size();
@@ -275,9 +299,14 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   tree.leaf_begin = arena.leaf_values.size();
   nodes.push_back(Node{0.0, -1, 0});
 
-  while (!stack.empty()) {
-    const PendingNode cur = stack.back();
-    stack.pop_back();
+  while (breadth_first ? head < pending.size() : !pending.empty()) {
+    PendingNode cur;
+    if (breadth_first) {
+      cur = pending[head++];
+    } else {
+      cur = pending.back();
+      pending.pop_back();
+    }
     const int* ids = d.order.data() + cur.b;  // node's samples (feature 0 order)
     const int n_node = cur.e - cur.b;
 
@@ -338,6 +367,7 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
         const double* yj = d.y.data() + static_cast<std::size_t>(id) * k;
         for (int o = 0; o < k; ++o) acc[o] += d.w[id] * yj[o];
       }
+      for (int j = cur.ob; j < cur.oe; ++j) oob_leaf[oob_ids[j]] = cur.node;
       Node& nd = nodes[base + cur.node];
       nd.feature = -1;
       if (k == 1) {
@@ -383,6 +413,22 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
       std::copy(right_buffer.begin(), right_buffer.begin() + n_right, ord + mid);
     }
 
+    // Out-of-bag samples of the node: left ones first (order within a side is irrelevant)
+    int oob_mid = cur.ob;
+    if (cur.oe > cur.ob) {
+      const double* xf = data.X + static_cast<std::size_t>(best.feature) * n;
+      int n_right = 0;
+      for (int j = cur.ob; j < cur.oe; ++j) {
+        const int id = oob_ids[j];
+        const int to_right = xf[id] > best.threshold ? 1 : 0;
+        oob_ids[oob_mid] = id;
+        right_buffer[n_right] = id;
+        oob_mid += 1 - to_right;
+        n_right += to_right;
+      }
+      std::copy(right_buffer.begin(), right_buffer.begin() + n_right, oob_ids.begin() + oob_mid);
+    }
+
     // Children stored next to each other: left = child, right = child + 1
     const int left = static_cast<int>(nodes.size() - base);
     nodes.push_back(Node{0.0, -1, 0});
@@ -391,42 +437,26 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     nd.value = best.threshold;
     nd.feature = best.feature;
     nd.child = left;
-    stack.push_back({left + 1, mid, cur.e, cur.depth + 1});
-    stack.push_back({left, cur.b, mid, cur.depth + 1});
+    if (breadth_first) {
+      pending.push_back({left, cur.b, mid, cur.depth + 1, cur.ob, oob_mid});
+      pending.push_back({left + 1, mid, cur.e, cur.depth + 1, oob_mid, cur.oe});
+    } else {
+      pending.push_back({left + 1, mid, cur.e, cur.depth + 1, oob_mid, cur.oe});
+      pending.push_back({left, cur.b, mid, cur.depth + 1, cur.ob, oob_mid});
+    }
   }
   tree.node_end = nodes.size();
   tree.leaf_end = arena.leaf_values.size();
-  // Out-of-bag predictions while the tree is hot in cache
-  // (the same leaves as descend(); kLanes samples descend side by side, so that their
-  // dependent loads overlap instead of waiting one after another)
-  if (s.bootstrap && s.oob_score) {
-    constexpr int kLanes = 16;
+  // Out-of-bag predictions (in sample order) from the leaves the samples reached
+  if (track_oob) {
     const Node* tree_nodes = nodes.data() + base;
-    int ids[kLanes], at[kLanes];
-    int i = 0;
-    tree.oob_values.reserve(static_cast<std::size_t>(n - m) * k);
-    while (i < n) {
-      int lanes = 0;
-      for (; i < n && lanes < kLanes; ++i)
-        if (count[i] == 0) ids[lanes++] = i;
-      for (int l = 0; l < lanes; ++l) at[l] = 0;
-      for (bool moving = true; moving;) {
-        moving = false;
-        for (int l = 0; l < lanes; ++l) {
-          const Node& nd = tree_nodes[at[l]];
-          const bool internal = nd.feature >= 0;
-          const double xv = data.X[static_cast<std::size_t>(internal ? nd.feature : 0) * n + ids[l]];
-          const int next = nd.child + (xv > nd.value ? 1 : 0);
-          at[l] = internal ? next : at[l];
-          moving |= internal;
-        }
-      }
-      for (int l = 0; l < lanes; ++l) {
-        const Node& leaf = tree_nodes[at[l]];
-        if (k == 1) tree.oob_values.push_back(leaf.value);
-        else
-          for (int o = 0; o < k; ++o) tree.oob_values.push_back(arena.leaf_values[leaf.child + o]);
-      }
+    tree.oob_values.reserve(static_cast<std::size_t>(n_oob) * k);
+    for (int i = 0; i < n; ++i) {
+      if (count[i] > 0) continue;
+      const Node& leaf = tree_nodes[oob_leaf[i]];
+      if (k == 1) tree.oob_values.push_back(leaf.value);
+      else
+        for (int o = 0; o < k; ++o) tree.oob_values.push_back(arena.leaf_values[leaf.child + o]);
     }
   }
   return tree;
