@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cstring>
 #include <numeric>
 
 #include "drilos/base/random.hpp"
@@ -80,6 +81,9 @@ std::unique_ptr<Workspace, WorkspaceDeleter> make_workspace() {
 }
 
 namespace {
+
+// Four doubles as one vector (GCC / Clang vector extension)
+typedef double V4 __attribute__((vector_size(32)));
 
 struct BestSplit {
   int feature = -1;
@@ -154,15 +158,23 @@ void best_split(const LocalData& d, int f, int b, int e, double w_node, const do
     const double pr = sl2 / w_left + sr2 / w_right;
     proxy[j] = px[j] < px[j + 1] ? pr : -1.0;
   }
-  // First position of the largest proxy: the maximum (vectorised, lanes of 8; proxies are
-  // finite, so lane order does not matter), then the first position holding it
-  double lane_max[8] = {-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0};
-  int j = j_lo;
-  for (; j + 8 <= j_hi + 1; j += 8)
-    for (int l = 0; l < 8; ++l) lane_max[l] = proxy[j + l] > lane_max[l] ? proxy[j + l] : lane_max[l];
+  // First position of the largest proxy: the maximum (in vector lanes; proxies are finite,
+  // so the order of the comparisons does not matter), then the first position holding it
   double top = -1.0;
+  int j = j_lo;
+  {
+    V4 m0 = {-1.0, -1.0, -1.0, -1.0}, m1 = m0;
+    for (; j + 8 <= j_hi + 1; j += 8) {
+      V4 a, c;
+      std::memcpy(&a, proxy + j, sizeof a);
+      std::memcpy(&c, proxy + j + 4, sizeof c);
+      m0 = a > m0 ? a : m0;
+      m1 = c > m1 ? c : m1;
+    }
+    m0 = m1 > m0 ? m1 : m0;
+    for (int l = 0; l < 4; ++l) top = m0[l] > top ? m0[l] : top;
+  }
   for (; j <= j_hi; ++j) top = proxy[j] > top ? proxy[j] : top;
-  for (int l = 0; l < 8; ++l) top = lane_max[l] > top ? lane_max[l] : top;
   if (!(top > best.proxy)) return;
   int at = j_lo;
   while (proxy[at] != top) ++at;
