@@ -127,8 +127,9 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
 
   // Grow every tree; tree t of every group uses derive_seed(seed, t), as scikit-learn's
   // MultiOutputRegressor does with an integer random_state (same bootstrap per output).
-  // Each thread appends its trees to its own arena, sized up front for its share (a tree
-  // has at most 2 m − 1 nodes, m ≈ 0.632 n distinct samples with bootstrap, at most n).
+  // Each thread appends its trees to its own arena, sized up front for an even share (a
+  // tree has at most 2 m − 1 nodes, m ≈ 0.632 n distinct samples with bootstrap, at most n;
+  // only touched pages cost memory, and an arena that runs out grows).
   const int n_tasks = n_groups * s.n_trees;
   const int n_threads = threads_for(s.n_threads);
   std::vector<detail::GrownTree> grown(static_cast<std::size_t>(n_tasks));
@@ -139,11 +140,13 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
     const int tid = omp_get_thread_num();
     detail::TreeArena& arena = arenas[static_cast<std::size_t>(tid)];
     {
-      const std::size_t share = static_cast<std::size_t>((n_tasks + omp_get_num_threads() - 1) / omp_get_num_threads());
-      const std::size_t m_max = s.bootstrap ? static_cast<std::size_t>(0.64 * n) + 16 : static_cast<std::size_t>(n);
-      detail::clear_and_reserve_huge(arena.nodes, share * std::min<std::size_t>(2 * m_max, 2 * static_cast<std::size_t>(n)));
+      const int team = omp_get_num_threads();
+      const auto share = static_cast<std::size_t>((n_tasks + team - 1) / team);
+      const auto n_all = static_cast<std::size_t>(n);
+      const std::size_t m_max = s.bootstrap ? std::min(n_all, static_cast<std::size_t>(0.64 * n) + 16) : n_all;
+      detail::clear_and_reserve_huge(arena.nodes, share * 2 * m_max);
     }
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 1)
     for (int task = 0; task < n_tasks; ++task) {
       const int g = task / s.n_trees;
       const int t = task % s.n_trees;
@@ -181,13 +184,15 @@ Forest ForestBuilder::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
     for (const auto& gt : grown) {
       const detail::TreeArena& a = arenas[static_cast<std::size_t>(gt.arena)];
       // Leaf offsets from the arena's leaf values to the forest's
-      const auto shift = static_cast<std::int64_t>(forest.leaf_values_.size()) - static_cast<std::int64_t>(gt.leaf_begin);
+      const auto shift =
+          static_cast<std::int64_t>(forest.leaf_values_.size()) - static_cast<std::int64_t>(gt.leaf_begin);
       for (std::size_t j = gt.node_begin; j < gt.node_end; ++j) {
         Node nd = a.nodes[j];
         if (nd.feature < 0 && k > 1) nd.child = static_cast<std::int32_t>(nd.child + shift);
         forest.nodes_.push_back(nd);
       }
-      forest.leaf_values_.insert(forest.leaf_values_.end(), a.leaf_values.begin() + static_cast<std::ptrdiff_t>(gt.leaf_begin),
+      forest.leaf_values_.insert(forest.leaf_values_.end(),
+                                 a.leaf_values.begin() + static_cast<std::ptrdiff_t>(gt.leaf_begin),
                                  a.leaf_values.begin() + static_cast<std::ptrdiff_t>(gt.leaf_end));
       forest.tree_begin_.push_back(static_cast<std::int64_t>(forest.nodes_.size()));
     }

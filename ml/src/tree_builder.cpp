@@ -17,6 +17,9 @@
 // proxy of every allowed position, independent of each other and vectorised; the node sums
 // are feature 0's last prefix sums. Each thread keeps one workspace for all its trees, and
 // the partition is branch-free. The trees are bit-identical to the one-pass sweep's.
+// Nodes are split breadth-first when every feature is tried (numbered in the forest's
+// descent layout order), the out-of-bag samples are partitioned along with each split, and
+// the nodes go to the thread's arena (tree_builder.hpp).
 #include "tree_builder.hpp"
 
 #include <algorithm>
@@ -281,10 +284,10 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   const int min_leaf = std::max(1, s.min_samples_leaf);
 
   // Breadth-first when every feature is tried: nodes are then numbered in breadth-first
-  // order, the forest's descent layout, and prepare() need not reorder them. With a random
-  // subset of features per node the draws follow the node order, kept depth-first (as
-  // before) so that those trees do not change. The split of a node depends on its samples
-  // only, so both orders grow the same tree.
+  // order, the forest's descent layout, and prepare() need not reorder them; each split
+  // depends on the node's samples only, so the order does not change the tree. With a
+  // random subset of features per node the draws follow the node order, kept depth-first
+  // (as before) so that those trees do not change either.
   const bool breadth_first = all_features;
   std::vector<PendingNode>& pending = ws.pending;
   pending.clear();
