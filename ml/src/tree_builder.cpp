@@ -17,11 +17,15 @@
 // proxy of every allowed position, independent of each other and vectorised; the node sums
 // are feature 0's last prefix sums. Each thread keeps one workspace for all its trees, and
 // the partition is branch-free. The trees are bit-identical to the one-pass sweep's.
+// Nodes are split breadth-first when every feature is tried (numbered in the forest's
+// descent layout order), the out-of-bag samples are partitioned along with each split, and
+// the nodes go to the thread's arena (tree_builder.hpp).
 #include "tree_builder.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cstring>
 #include <numeric>
 
 #include "drilos/base/random.hpp"
@@ -56,6 +60,7 @@ struct Prefix {
 
 struct PendingNode {
   int node, b, e, depth;        // node index, its sorted range [b, e), depth
+  int ob, oe;                   // its out-of-bag samples: range [ob, oe) of Workspace::oob_ids
 };
 
 // Scratch of one thread, reused by every tree it grows (sized for n samples once, so
@@ -68,7 +73,9 @@ struct Workspace {
   std::vector<std::uint8_t> goes_left;
   std::vector<int> right_buffer;
   std::vector<int> features;
-  std::vector<PendingNode> stack;
+  std::vector<PendingNode> pending;   // nodes to split: a queue (breadth-first) or a stack
+  std::vector<int> oob_ids;           // out-of-bag sample ids, each node's range contiguous
+  std::vector<int> oob_leaf;          // n: the leaf (local node index) of each out-of-bag sample
 };
 
 void WorkspaceDeleter::operator()(Workspace* ws) const { delete ws; }
@@ -77,6 +84,9 @@ std::unique_ptr<Workspace, WorkspaceDeleter> make_workspace() {
 }
 
 namespace {
+
+// Four doubles as one vector (GCC / Clang vector extension)
+typedef double V4 __attribute__((vector_size(32)));
 
 struct BestSplit {
   int feature = -1;
@@ -151,14 +161,26 @@ void best_split(const LocalData& d, int f, int b, int e, double w_node, const do
     const double pr = sl2 / w_left + sr2 / w_right;
     proxy[j] = px[j] < px[j + 1] ? pr : -1.0;
   }
-  double top = best.proxy;
-  int at = -1;
-  for (int j = j_lo; j <= j_hi; ++j)
-    if (proxy[j] > top) {
-      top = proxy[j];
-      at = j;
+  // First position of the largest proxy: the maximum (in vector lanes; proxies are finite,
+  // so the order of the comparisons does not matter), then the first position holding it
+  double top = -1.0;
+  int j = j_lo;
+  {
+    V4 m0 = {-1.0, -1.0, -1.0, -1.0}, m1 = m0;
+    for (; j + 8 <= j_hi + 1; j += 8) {
+      V4 a, c;
+      std::memcpy(&a, proxy + j, sizeof a);
+      std::memcpy(&c, proxy + j + 4, sizeof c);
+      m0 = a > m0 ? a : m0;
+      m1 = c > m1 ? c : m1;
     }
-  if (at < 0) return;
+    m0 = m1 > m0 ? m1 : m0;
+    for (int l = 0; l < 4; ++l) top = m0[l] > top ? m0[l] : top;
+  }
+  for (; j <= j_hi; ++j) top = proxy[j] > top ? proxy[j] : top;
+  if (!(top > best.proxy)) return;
+  int at = j_lo;
+  while (proxy[at] != top) ++at;
   best.proxy = top;
   best.feature = f;
   best.pos = b + at;
@@ -172,7 +194,8 @@ void best_split(const LocalData& d, int f, int b, int e, double w_node, const do
 }
 
 template <int K>
-GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed, Workspace& ws) {
+GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t seed, Workspace& ws,
+               TreeArena& arena) {
   const int n = data.n;
   const int p = data.p;
   const int k = K > 0 ? K : data.k;
@@ -195,6 +218,8 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
     ws.goes_left.resize(static_cast<std::size_t>(n));
     ws.right_buffer.resize(static_cast<std::size_t>(n));
     ws.features.resize(static_cast<std::size_t>(p));
+    ws.oob_ids.resize(static_cast<std::size_t>(n));
+    ws.oob_leaf.resize(static_cast<std::size_t>(n));
   }
 
   // Bootstrap counts: n draws with replacement (or every sample once)
@@ -228,8 +253,15 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   for (int f = 0; f < p; ++f) {
     const int* sorted = data.sorted->data() + static_cast<std::size_t>(f) * n;
     int* out = d.order.data() + static_cast<std::size_t>(f) * m;
-    for (int j = 0; j < n; ++j)
-      if (local_of[sorted[j]] >= 0) *out++ = local_of[sorted[j]];
+    // Branch-free (a third of the samples are not drawn, in no predictable pattern): every
+    // id is written, the cursor advances past drawn ones only. A final undrawn id lands at
+    // most one past this feature's range, inside the n-sized scratch (m < n when any is
+    // undrawn), before the next feature's range is written.
+    for (int j = 0; j < n; ++j) {
+      const int l = local_of[sorted[j]];
+      *out = l;
+      out += l >= 0 ? 1 : 0;
+    }
   }
 
   double s_node[K > 0 ? K : 1], best_s_left[K > 0 ? K : 1];
@@ -251,15 +283,45 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
   const bool all_features = s.max_features <= 0 || s.max_features >= p;
   const int min_leaf = std::max(1, s.min_samples_leaf);
 
-  std::vector<PendingNode>& stack = ws.stack;
-  stack.clear();
-  stack.push_back({0, 0, m, 0});
-  tree.nodes.reserve(static_cast<std::size_t>(2 * m - 1));  // every leaf holds >= 1 sample
-  tree.nodes.push_back(Node{0.0, -1, 0});
+  // Breadth-first when every feature is tried: nodes are then numbered in breadth-first
+  // order, the forest's descent layout, and prepare() need not reorder them; each split
+  // depends on the node's samples only, so the order does not change the tree. With a
+  // random subset of features per node the draws follow the node order, kept depth-first
+  // (as before) so that those trees do not change either.
+  const bool breadth_first = all_features;
+  std::vector<PendingNode>& pending = ws.pending;
+  pending.clear();
+  if (breadth_first) pending.reserve(static_cast<std::size_t>(2 * m - 1));
+  // Out-of-bag samples travel down with the splits (x > threshold goes right, as in
+  // descend()), so that each one's leaf is known when the tree is done
+  const bool track_oob = s.bootstrap && s.oob_score;
+  std::vector<int>& oob_ids = ws.oob_ids;
+  std::vector<int>& oob_leaf = ws.oob_leaf;
+  int n_oob = 0;
+  if (track_oob)
+    for (int i = 0; i < n; ++i) {
+      oob_ids[n_oob] = i;
+      n_oob += count[i] == 0 ? 1 : 0;
+    }
+  pending.push_back({0, 0, m, 0, 0, n_oob});
+  std::size_t head = 0;  // next node of the queue (breadth-first)
+  // Room for the largest possible tree (every leaf holds >= 1 sample), growing geometrically
+  std::vector<Node>& nodes = arena.nodes;
+  const std::size_t base = nodes.size();
+  if (nodes.capacity() < base + static_cast<std::size_t>(2 * m - 1))
+    nodes.reserve(std::max(2 * nodes.capacity(), base + static_cast<std::size_t>(2 * m - 1)));
+  tree.node_begin = base;
+  tree.leaf_begin = arena.leaf_values.size();
+  nodes.push_back(Node{0.0, -1, 0});
 
-  while (!stack.empty()) {
-    const PendingNode cur = stack.back();
-    stack.pop_back();
+  while (breadth_first ? head < pending.size() : !pending.empty()) {
+    PendingNode cur;
+    if (breadth_first) {
+      cur = pending[head++];
+    } else {
+      cur = pending.back();
+      pending.pop_back();
+    }
     const int* ids = d.order.data() + cur.b;  // node's samples (feature 0 order)
     const int n_node = cur.e - cur.b;
 
@@ -320,15 +382,16 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
         const double* yj = d.y.data() + static_cast<std::size_t>(id) * k;
         for (int o = 0; o < k; ++o) acc[o] += d.w[id] * yj[o];
       }
-      Node& nd = tree.nodes[cur.node];
+      for (int j = cur.ob; j < cur.oe; ++j) oob_leaf[oob_ids[j]] = cur.node;
+      Node& nd = nodes[base + cur.node];
       nd.feature = -1;
       if (k == 1) {
         nd.value = acc[0] / w_node;
         nd.child = 0;
       } else {
         nd.value = 0.0;
-        nd.child = static_cast<std::int32_t>(tree.leaf_values.size());
-        for (int o = 0; o < k; ++o) tree.leaf_values.push_back(acc[o] / w_node);
+        nd.child = static_cast<std::int32_t>(arena.leaf_values.size());
+        for (int o = 0; o < k; ++o) arena.leaf_values.push_back(acc[o] / w_node);
       }
       continue;
     }
@@ -365,27 +428,50 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
       std::copy(right_buffer.begin(), right_buffer.begin() + n_right, ord + mid);
     }
 
+    // Out-of-bag samples of the node: left ones first (order within a side is irrelevant)
+    int oob_mid = cur.ob;
+    if (cur.oe > cur.ob) {
+      const double* xf = data.X + static_cast<std::size_t>(best.feature) * n;
+      int n_right = 0;
+      for (int j = cur.ob; j < cur.oe; ++j) {
+        const int id = oob_ids[j];
+        const int to_right = xf[id] > best.threshold ? 1 : 0;
+        oob_ids[oob_mid] = id;
+        right_buffer[n_right] = id;
+        oob_mid += 1 - to_right;
+        n_right += to_right;
+      }
+      std::copy(right_buffer.begin(), right_buffer.begin() + n_right, oob_ids.begin() + oob_mid);
+    }
+
     // Children stored next to each other: left = child, right = child + 1
-    const int left = static_cast<int>(tree.nodes.size());
-    tree.nodes.push_back(Node{0.0, -1, 0});
-    tree.nodes.push_back(Node{0.0, -1, 0});
-    Node& nd = tree.nodes[cur.node];
+    const int left = static_cast<int>(nodes.size() - base);
+    nodes.push_back(Node{0.0, -1, 0});
+    nodes.push_back(Node{0.0, -1, 0});
+    Node& nd = nodes[base + cur.node];
     nd.value = best.threshold;
     nd.feature = best.feature;
     nd.child = left;
-    stack.push_back({left + 1, mid, cur.e, cur.depth + 1});
-    stack.push_back({left, cur.b, mid, cur.depth + 1});
+    if (breadth_first) {
+      pending.push_back({left, cur.b, mid, cur.depth + 1, cur.ob, oob_mid});
+      pending.push_back({left + 1, mid, cur.e, cur.depth + 1, oob_mid, cur.oe});
+    } else {
+      pending.push_back({left + 1, mid, cur.e, cur.depth + 1, oob_mid, cur.oe});
+      pending.push_back({left, cur.b, mid, cur.depth + 1, cur.ob, oob_mid});
+    }
   }
-  // Out-of-bag predictions while the tree is hot in cache
-  if (s.bootstrap && s.oob_score) {
-    std::vector<double> x(static_cast<std::size_t>(p));
+  tree.node_end = nodes.size();
+  tree.leaf_end = arena.leaf_values.size();
+  // Out-of-bag predictions (in sample order) from the leaves the samples reached
+  if (track_oob) {
+    const Node* tree_nodes = nodes.data() + base;
+    tree.oob_values.reserve(static_cast<std::size_t>(n_oob) * k);
     for (int i = 0; i < n; ++i) {
       if (count[i] > 0) continue;
-      for (int f = 0; f < p; ++f) x[f] = data.X[static_cast<std::size_t>(f) * n + i];
-      const Node* leaf = descend(tree.nodes.data(), x.data());
-      if (k == 1) tree.oob_values.push_back(leaf->value);
+      const Node& leaf = tree_nodes[oob_leaf[i]];
+      if (k == 1) tree.oob_values.push_back(leaf.value);
       else
-        for (int o = 0; o < k; ++o) tree.oob_values.push_back(tree.leaf_values[leaf->child + o]);
+        for (int o = 0; o < k; ++o) tree.oob_values.push_back(arena.leaf_values[leaf.child + o]);
     }
   }
   return tree;
@@ -393,12 +479,13 @@ GrownTree grow(const TrainingData& data, const ForestSettings& s, std::uint64_t 
 
 }  // namespace
 
-GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws) {
+GrownTree grow_tree(const TrainingData& data, const ForestSettings& settings, std::uint64_t seed, Workspace& ws,
+                    TreeArena& arena) {
   switch (data.k) {
-    case 1: return grow<1>(data, settings, seed, ws);
-    case 2: return grow<2>(data, settings, seed, ws);
-    case 3: return grow<3>(data, settings, seed, ws);
-    default: return grow<0>(data, settings, seed, ws);
+    case 1: return grow<1>(data, settings, seed, ws, arena);
+    case 2: return grow<2>(data, settings, seed, ws, arena);
+    case 3: return grow<3>(data, settings, seed, ws, arena);
+    default: return grow<0>(data, settings, seed, ws, arena);
   }
 }
 
