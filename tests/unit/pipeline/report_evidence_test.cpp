@@ -43,6 +43,13 @@ std::vector<std::vector<double>> read_dat(const std::filesystem::path& f) {
   return rows;
 }
 
+std::string read_text(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 pl::evidence::ForestScores scores() { return {{"E"}, {"a"}, {0.9}, {0.8}, {{1.0}}}; }
 
 drilos::calib::MacroParameters target() {
@@ -76,8 +83,7 @@ TEST(ReportEvidence, FigsEightNineCarryTheStrainOfThePlusAndMinusSeReSimulations
   // the envelope: + se run, − se run
   EXPECT_DOUBLE_EQ(rows[2][7], 3e-3);
   EXPECT_DOUBLE_EQ(rows[2][8], 2e-3);
-  std::ifstream gp(dir / "fig" / "matrix_fig89.gp");
-  const std::string script((std::istreambuf_iterator<char>(gp)), {});
+  const std::string script = read_text(dir / "fig" / "matrix_fig89.gp");
   EXPECT_NE(script.find("using 1:8:9 with filledcurves"), std::string::npos) << script;
 
   // Without the − se run: no envelope (NaN columns, no band in the script)
@@ -86,8 +92,7 @@ TEST(ReportEvidence, FigsEightNineCarryTheStrainOfThePlusAndMinusSeReSimulations
                         target(), {});
   const auto rows2 = read_dat(dir / "fig" / "matrix_fig89.dat");
   EXPECT_TRUE(std::isnan(rows2[0][7]) && std::isnan(rows2[0][8]));
-  std::ifstream gp2(dir / "fig" / "matrix_fig89.gp");
-  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(gp2)), {}).find("1:8:9"), std::string::npos);
+  EXPECT_EQ(read_text(dir / "fig" / "matrix_fig89.gp").find("1:8:9"), std::string::npos);
 
   // A ± se run on other pressure steps is an error naming its file
   write_curve(dir / "other.csv", {300, 600, 1200}, {0, 0, 0}, {"0", "0", "0"}, {"1", "1", "1"});

@@ -154,7 +154,7 @@ struct SweepOptions {
   // Finished simulations of these settings taken as draws after the sampled ones (indices
   // n_simulations, n_simulations + 1, …): the range finding's probes inside the ranges
   // (their `probe` field set). Each must lie inside the sweep's ranges.
-  std::vector<SimulationRecord> reused;
+  std::vector<SimulationRecord> reused{};
 };
 
 struct SweepResult {
