@@ -316,7 +316,15 @@ std::array<ResimulationOutcome, 3> resimulate_stage(const core::Packing& packing
   core::SimulationSettings s = sim;
   s.tortuosity = true;  // Fig. 10 of the report: tortuosity and inter-aggregate section area
   s.section = true;
-  check_observables(packing, s, packing_source);
+  try {
+    check_observables(packing, s, packing_source);
+  } catch (const Error& e) {
+    if (sim.section) throw;  // asked for by the preset: its error stands
+    // Turned on here only for the report: a section raster that does not fit is left off
+    std::fprintf(stderr, "warning: %s: the re-simulation's section observable (Fig. 10) is left off: %s\n",
+                 packing_source.c_str(), e.what());
+    s.section = false;
+  }
   // Runs whose parameters equal an earlier run's (bit for bit: the three optima coincide when
   // the targets lie outside the forest's reach) are not simulated again: their folder gets
   // a copy of that run's files
