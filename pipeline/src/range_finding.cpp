@@ -160,12 +160,20 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
     std::vector<std::filesystem::path> paths(points.size());
     std::vector<std::string> ids(points.size());
     std::vector<std::size_t> todo;
+    std::vector<std::int64_t> same_as(points.size(), -1);  // an earlier probe at these parameters
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t index = next + static_cast<std::int64_t>(k);
       paths[k] = probe_path(dir, index);
       ids[k] = probe_identity(sim, s.material, points[k], packing_hash);
+      // A corner already at its limits in the last round is the same simulation: not run again
+      for (std::size_t e = 0; e < out.probes.size() && same_as[k] < 0; ++e)
+        if (out.probes[e].params == points[k]) same_as[k] = static_cast<std::int64_t>(e);
       if (std::filesystem::exists(paths[k])) recs[k] = read_run_record(paths[k], ids[k]);
-      else todo.push_back(k);
+      else if (same_as[k] >= 0) {
+        recs[k] = out.probes[static_cast<std::size_t>(same_as[k])];
+        recs[k].index = index;
+        write_run_record(paths[k], recs[k], ids[k]);
+      } else todo.push_back(k);
     }
     const auto errors = run_on_fresh_threads(s.jobs, todo.size(), [&](std::size_t q) {
       const std::size_t k = todo[q];
@@ -181,6 +189,7 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
           << (rec.status == RunStatus::ok
                   ? "a " + text::sig4(rec.a) + ", b " + text::sig4(rec.b) + ", c " + text::sig4(rec.c)
                   : std::string(to_string(rec.status)) + " (" + rec.reason + ")")
+          << (same_as[k] >= 0 ? " (the simulation of probe " + std::to_string(same_as[k]) + ")" : std::string())
           << "\n" << std::flush;
       out.probes.push_back(rec);
       out.probe_round.push_back(round);
@@ -298,10 +307,14 @@ std::vector<SimulationRecord> probes_inside(const std::vector<SimulationRecord>&
   // Relative round-off allowance: a corner probe is the range's end itself
   const auto in = [](double v, double lo, double hi) { return v >= lo * (1 - 1e-12) && v <= hi * (1 + 1e-12); };
   std::vector<SimulationRecord> out;
-  for (const auto& p : probes)
-    if (p.params.size() == 2 && in(p.params[0], r.young_min_Pa, r.young_max_Pa) &&
-        in(p.params[1], r.bond_strength_min_Pa, r.bond_strength_max_Pa))
-      out.push_back(p);
+  for (const auto& p : probes) {
+    if (!(p.params.size() == 2 && in(p.params[0], r.young_min_Pa, r.young_max_Pa) &&
+          in(p.params[1], r.bond_strength_min_Pa, r.bond_strength_max_Pa)))
+      continue;
+    // A corner probed again in a later round (at its limits) is one simulation, one draw
+    if (std::any_of(out.begin(), out.end(), [&](const SimulationRecord& q) { return q.params == p.params; })) continue;
+    out.push_back(p);
+  }
   return out;
 }
 

@@ -237,6 +237,10 @@ TEST(RangeFinding, ProbesInsideTheFoundRangesAreReadBackAndBecomeSweepDrawsAfter
   }
   // Inside the ranges: all five (corners and centre); a narrower young range keeps the centre
   EXPECT_EQ(pl::probes_inside(probes, r.found).size(), 5u);
+  auto twice = probes;  // a corner probed again in a later round is one draw
+  twice.push_back(probes[0]);
+  twice.back().index = 5;
+  EXPECT_EQ(pl::probes_inside(twice, r.found).size(), 5u);
   pl::MaterialRanges narrow = r.found;
   narrow.young_min_Pa = 7e6, narrow.young_max_Pa = 8e6;
   const auto centre = pl::probes_inside(probes, narrow);
@@ -269,5 +273,30 @@ TEST(RangeFinding, ProbesInsideTheFoundRangesAreReadBackAndBecomeSweepDrawsAfter
   bad.sweep_dir = dir / "sweep_bad";
   bad.reused[0].params[0] = 1e9;
   EXPECT_THROW(pl::run_sweep(packing(), sim, s, bad), drilos::Error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RangeFinding, ACornerAlreadyAtItsLimitsIsNotSimulatedAgainInTheNextRound) {
+  // Limits at the lower ends of the ranges: the widened round's lower corner is round 0's
+  const auto sim = simulation();
+  const auto s = sweep();
+  pl::RangeFindingSettings rf = one_round();
+  rf.max_rounds = 1;
+  rf.young_min_Pa = s.matrix.young_min_Pa;
+  rf.bond_strength_min_Pa = s.matrix.bond_strength_min_Pa;
+  const auto dir = fresh_dir("corner");
+  std::ostringstream log;
+  const auto r = pl::find_ranges(packing(), sim, s, rf, far_target(), dir, "hash", log);
+  ASSERT_EQ(r.probes.size(), 10u) << log.str();
+  EXPECT_EQ(r.probes[5].params, r.probes[0].params);
+  EXPECT_EQ(r.probes[5].strain, r.probes[0].strain);
+  EXPECT_EQ(r.probes[5].a, r.probes[0].a);
+  EXPECT_NE(log.str().find("probe 5 (round 1)"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("(the simulation of probe 0)"), std::string::npos) << log.str();
+  // Its file is there (a resumed range finding and read_probes find all ten), one draw of two
+  const auto probes = pl::read_probes(dir, sim, s.material, "hash");
+  ASSERT_EQ(probes.size(), 10u);
+  EXPECT_EQ(probes[5].index, 5);
+  EXPECT_EQ(pl::probes_inside(probes, r.found).size(), 9u);
   std::filesystem::remove_all(dir);
 }

@@ -11,7 +11,9 @@
 //
 // Probes are written one by one (atomically) under dir/probes/, each carrying the identity of
 // its packing, settings and parameters, so an interrupted range finding resumes without
-// redoing finished probes; ranges.toml is written last.
+// redoing finished probes; ranges.toml is written last. A corner that a widening round
+// leaves where it was (both parameters at their limits) is the earlier probe's simulation:
+// its record is copied to the new probe's file, not simulated again.
 #include <array>
 #include <filesystem>
 #include <ostream>
@@ -76,7 +78,8 @@ std::vector<SimulationRecord> read_probes(const std::filesystem::path& dir, cons
                                           std::int32_t material, const std::string& packing_hash);
 // dir/probes/probe_NNNNN.h5 of probe `index`.
 std::filesystem::path probe_path(const std::filesystem::path& dir, std::int64_t index);
-// The probes (of read_probes) whose parameters lie inside `ranges` of `material`.
+// The probes (of read_probes) whose parameters lie inside `ranges` of `material`, each
+// parameter pair once (a corner at its limits is probed in every round: the first is kept).
 std::vector<SimulationRecord> probes_inside(const std::vector<SimulationRecord>& probes, const MaterialRanges& ranges);
 
 }  // namespace drilos::pipeline
