@@ -40,9 +40,11 @@ struct RangeFindingSettings {
   double young_min_Pa = 1e5, young_max_Pa = 9e7;
   double bond_strength_min_Pa = 10.0, bond_strength_max_Pa = 1e15;
   // The probes inside the found ranges (all of them: ranges only widen) are simulations of the
-  // sweep's settings: the sweep takes them as draws and samples that many fewer
-  // ([sweep] n_simulations counts them), so the stage runs n_simulations in all.
-  bool reuse_probes = true;
+  // sweep's settings: with reuse_probes the sweep takes them as draws and samples that many
+  // fewer ([sweep] n_simulations counts them), so the stage runs n_simulations in all. Off by
+  // default: the probes sit at the corners of the ranges, where a forest cannot extrapolate,
+  // and on the demo they lowered its test R² (matrix b 0.99 → 0.81, coated a 0.99 → 0.69).
+  bool reuse_probes = false;
 };
 // Reads [sweep.range_finding] (missing keys keep their defaults; bad values name the key).
 RangeFindingSettings read_range_finding_settings(const ConfigTable& t);
