@@ -280,10 +280,10 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
        << "** (paper: 4 of 6 by Table 2).\n";
   if (opt.figures) {
     evidence::throat_classes(md, dir / "figures", {kPaper[0].name, kPaper[1].name},
-                             {dir / kPaper[0].name / "resim" / "run.h5", dir / kPaper[1].name / "resim" / "run.h5"},
+                             {dir / kPaper[0].name / kResimDirs[0] / "run.h5", dir / kPaper[1].name / kResimDirs[0] / "run.h5"},
                              gnuplot);
     evidence::pore_structure(md, dir / "figures", {kPaper[0].name, kPaper[1].name},
-                             {dir / kPaper[0].name / "resim" / "curve.csv", dir / kPaper[1].name / "resim" / "curve.csv"},
+                             {dir / kPaper[0].name / kResimDirs[0] / "curve.csv", dir / kPaper[1].name / kResimDirs[0] / "curve.csv"},
                              gnuplot);
   }
   if (opt.figures && gnuplot.empty()) {
