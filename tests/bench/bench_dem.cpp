@@ -5,8 +5,15 @@
 // DEM code (~5 M).
 //
 //   build/release/tests/bench/bench_dem [n_particles] [n_steps] [--shuffle] [--repeat N (3)]
+//                                       [--packing FILE.h5 (instead of the lattice)] [--sort]
+//
+// --sort relabels the particles in spatial order first (sort_spatially, packing.hpp).
+//
+// With more than one CPU it also runs 1 thread pinned to each CPU and gives the all-thread
+// rate against the sum of those (parallel efficiency; the speed-up on equal cores).
 #include <omp.h>
 
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -20,6 +27,7 @@
 #include "../support/dem_scenes.hpp"
 #include "drilos/base/random.hpp"
 #include "drilos/core/dem.hpp"
+#include "drilos/core/packing.hpp"
 
 using namespace drilos;
 using namespace drilos::core;
@@ -114,9 +122,15 @@ int main(int argc, char** argv) {
   std::int64_t n_steps = 1000;
   int repeats = 3;
   int pos = 0;
+  std::string packing_file;
+  bool sort = false;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--shuffle") == 0) {
       spec.shuffle = true;
+    } else if (std::strcmp(argv[a], "--packing") == 0 && a + 1 < argc) {
+      packing_file = argv[++a];
+    } else if (std::strcmp(argv[a], "--sort") == 0) {
+      sort = true;
     } else if (std::strcmp(argv[a], "--repeat") == 0 && a + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++a]));
     } else if (pos == 0) {
@@ -127,7 +141,10 @@ int main(int argc, char** argv) {
     }
   }
   const auto tb0 = std::chrono::steady_clock::now();
-  const Packing packing = test::bonded_lattice_packing(spec);
+  Packing packing = packing_file.empty() ? test::bonded_lattice_packing(spec) : read_packing_h5(packing_file);
+  if (sort) sort_spatially(packing);
+  const std::string order_label = (packing_file.empty() ? std::string(spec.shuffle ? "shuffled lattice" : "lattice")
+                                                         : packing_file) + (sort ? ", sorted spatially," : "");
   const double t_build = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb0).count();
   std::vector<int> per(packing.size(), 0);
   for (const auto& b : packing.bonds) ++per[static_cast<std::size_t>(b.i)], ++per[static_cast<std::size_t>(b.j)];
@@ -136,21 +153,55 @@ int main(int argc, char** argv) {
   std::printf("bench_dem: %zu spheres, %zu bonds (%.2f per sphere, min %d, max %d), %s order, %lld steps, "
               "%d repeats; scene built in %.2f s\n",
               packing.size(), packing.bonds.size(), 2.0 * static_cast<double>(packing.bonds.size()) / static_cast<double>(packing.size()),
-              lo, hi, spec.shuffle ? "shuffled" : "lattice", static_cast<long long>(n_steps), repeats, t_build);
-  // 1 thread and all threads, interleaved (a machine whose speed drifts affects both alike)
+              lo, hi, order_label.c_str(), static_cast<long long>(n_steps), repeats, t_build);
+  // 1 thread and all threads, interleaved (a machine whose speed drifts affects both alike).
+  // With more than one CPU also 1 thread pinned to each CPU in turn: the cores of a virtual
+  // machine can run at different speeds for minutes (seen here: 1.5x), so the fair yardstick
+  // of the all-thread rate is the sum of the cores' one-thread rates measured in the same
+  // minute (parallel efficiency), and its ratio to their mean the speed-up on equal cores.
   const int all = omp_get_max_threads();
-  std::vector<double> rate1, rate_all, speedup;
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  const bool have_mask = sched_getaffinity(0, sizeof mask, &mask) == 0;
+  std::vector<int> cpus;
+  for (int c = 0; have_mask && c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &mask)) cpus.push_back(c);
+  const bool per_core = all > 1 && cpus.size() > 1;
+  std::vector<double> rate1, rate_all, speedup, efficiency, equal_speedup;
   bool same_hash = true;
   for (int rep = 0; rep < repeats; ++rep) {
     const Result r1 = run(packing, 1, n_steps);
     report("1 thread", 1, r1, packing.size());
     rate1.push_back(r1.contacts_per_step * static_cast<double>(r1.steps) / r1.seconds);
+    double core_sum = 0.0;
+    if (per_core) {
+      for (int c : cpus) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(c, &one);
+        sched_setaffinity(0, sizeof one, &one);
+        const Result rc = run(packing, 1, n_steps);
+        const double rate = rc.contacts_per_step * static_cast<double>(rc.steps) / rc.seconds;
+        core_sum += rate;
+        std::printf("1 thread on CPU %d: %.3e contact updates/s\n", c, rate);
+        same_hash = same_hash && rc.hash == r1.hash;
+      }
+      sched_setaffinity(0, sizeof mask, &mask);
+    }
     if (all > 1) {
       const Result ra = run(packing, all, n_steps);
       report("all threads", all, ra, packing.size());
-      rate_all.push_back(ra.contacts_per_step * static_cast<double>(ra.steps) / ra.seconds);
+      const double rate = ra.contacts_per_step * static_cast<double>(ra.steps) / ra.seconds;
+      rate_all.push_back(rate);
       speedup.push_back(r1.seconds / ra.seconds);
       same_hash = same_hash && r1.hash == ra.hash;
+      if (per_core) {
+        efficiency.push_back(rate / core_sum);
+        equal_speedup.push_back(rate / (core_sum / static_cast<double>(cpus.size())));
+        std::printf("all threads against the cores' one-thread rates (sum %.3e): efficiency %.2f, speed-up on "
+                    "equal cores %.2f\n",
+                    core_sum, efficiency.back(), equal_speedup.back());
+      }
     }
   }
   const Spread s1 = spread(rate1);
@@ -161,6 +212,12 @@ int main(int argc, char** argv) {
     std::printf("summary (%d runs): %d threads %.3e total median (%.3e per core), %.3e best; speed-up %.2f median; "
                 "hash %s across thread counts\n",
                 repeats, all, sa.median, sa.median / all, sa.best, su.median, same_hash ? "identical" : "DIFFERENT");
+    if (per_core) {
+      const Spread se = spread(efficiency), sq = spread(equal_speedup);
+      std::printf("summary (%d runs): %d threads against the sum of the %zu cores' one-thread rates: efficiency %.2f "
+                  "median, speed-up on equal cores %.2f median (%.2f best)\n",
+                  repeats, all, cpus.size(), se.median, sq.median, sq.best);
+    }
   }
   return 0;
 }

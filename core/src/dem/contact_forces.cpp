@@ -722,36 +722,43 @@ bool list_outdated(const Kernel& K) {
   return top.outdated(K.skin);
 }
 
-// Crack records of the bonds broken in this step, in contact order (positions of the step).
-void record_cracks_block(const Model& model, State& s, const Kernel& K, std::size_t b) {
+// Crack records of the bonds broken in this step, in contact order (positions of the step),
+// appended to `out` without the time, step and stage (the caller stamps them).
+void record_cracks_block(const Model& model, const Kernel& K, std::size_t b, std::vector<CrackRecord>& out) {
   if (K.blk[b * kStride + kSlotBreaks] == 0.0) return;
-  {
-    for (std::size_t i = b * kBlock; i < block_end(K, b); ++i)
-      for (std::int32_t kk = K.offset[i]; kk < K.offset[i + 1]; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
-        const std::uint8_t fl = K.flags[k];
-        if (!(fl & (kJustBrokeTensile | kJustBrokeShear))) continue;
-        K.flags[k] = static_cast<std::uint8_t>(fl & ~(kJustBrokeTensile | kJustBrokeShear));
-        const auto j = static_cast<std::size_t>(K.cj[k]);
-        const Vec3 d = K.x[j] - K.x[i];
-        const double dist = d.norm();
-        const Vec3 nrm = d / dist;
-        const double pen = K.radius[i] + K.radius[j] - dist;
-        CrackRecord cr;
-        cr.time_s = s.time_s;
-        cr.step = s.step;
-        cr.stage = s.stage;
-        cr.point = K.x[i] + (K.radius[i] - 0.5 * pen) * nrm;
-        cr.normal = nrm;
-        cr.mode = (fl & kJustBrokeTensile) ? CrackMode::kTensile : CrackMode::kShear;
-        cr.bond = K.cbond[k];
-        cr.area_m2 = model.bond_area[static_cast<std::size_t>(cr.bond)];
-        cr.material = K.material[i];
-        cr.aggregate = model.aggregate[i];
-        cr.i = static_cast<std::int32_t>(i);
-        cr.j = static_cast<std::int32_t>(j);
-        s.cracks.push_back(cr);
-      }
+  for (std::size_t i = b * kBlock; i < block_end(K, b); ++i)
+    for (std::int32_t kk = K.offset[i]; kk < K.offset[i + 1]; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const std::uint8_t fl = K.flags[k];
+      if (!(fl & (kJustBrokeTensile | kJustBrokeShear))) continue;
+      K.flags[k] = static_cast<std::uint8_t>(fl & ~(kJustBrokeTensile | kJustBrokeShear));
+      const auto j = static_cast<std::size_t>(K.cj[k]);
+      const Vec3 d = K.x[j] - K.x[i];
+      const double dist = d.norm();
+      const Vec3 nrm = d / dist;
+      const double pen = K.radius[i] + K.radius[j] - dist;
+      CrackRecord cr;
+      cr.point = K.x[i] + (K.radius[i] - 0.5 * pen) * nrm;
+      cr.normal = nrm;
+      cr.mode = (fl & kJustBrokeTensile) ? CrackMode::kTensile : CrackMode::kShear;
+      cr.bond = K.cbond[k];
+      cr.area_m2 = model.bond_area[static_cast<std::size_t>(cr.bond)];
+      cr.material = K.material[i];
+      cr.aggregate = model.aggregate[i];
+      cr.i = static_cast<std::int32_t>(i);
+      cr.j = static_cast<std::int32_t>(j);
+      out.push_back(cr);
+    }
+}
+
+// Appends records of this step to the state's crack list, stamped with its time and step.
+void append_cracks(State& s, const CrackRecord* first, const CrackRecord* last) {
+  for (; first != last; ++first) {
+    CrackRecord cr = *first;
+    cr.time_s = s.time_s;
+    cr.step = s.step;
+    cr.stage = s.stage;
+    s.cracks.push_back(cr);
   }
 }
 

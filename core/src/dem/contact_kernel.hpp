@@ -98,8 +98,11 @@ void contact_block(const Kernel& K, std::size_t b, double* part);
 void particle_block(const Kernel& K, std::size_t b, double* part, bool advance);
 // particle_block(..., advance = true), on the vector path where the build has one.
 void advance_block(const Kernel& K, std::size_t b, double* part);
-// Crack records of the bonds broken in the block's contacts of this step.
-void record_cracks_block(const Model& model, State& s, const Kernel& K, std::size_t b);
+// Crack records of the bonds broken in the block's contacts of this step (positions of the
+// step), appended to `out` unstamped; append_cracks stamps them with the state's time, step
+// and stage and adds them to State::cracks.
+void record_cracks_block(const Model& model, const Kernel& K, std::size_t b, std::vector<CrackRecord>& out);
+void append_cracks(State& s, const CrackRecord* first, const CrackRecord* last);
 
 // Reductions over the blocks, in block order.
 std::int64_t lowest_flagged(const Kernel& K, std::size_t slot);  // −1: none
@@ -108,6 +111,16 @@ bool list_outdated(const Kernel& K);  // the neighbour list needs a rebuild
 bool step_failed(const Kernel& K);    // a non-finite resultant or a runaway motion
 void sum_walls(State& s, const Kernel& K);
 [[noreturn]] void force_fail(State& s, std::size_t p);
+
+// The block ranges of the threads of a step (step_loop.cpp explains the phases): thread r
+// owns blocks [s, e); [L, e) have pairs in later threads' blocks, [s, mid) are reached by
+// earlier threads' pairs, threads [wait_from, r) are waited for.
+struct BlockRange {
+  std::size_t s = 0, mid = 0, L = 0, e = 0;
+  int wait_from = 0;
+};
+// The ranges steps() would use for the state's neighbour list (tests, benchmarks).
+std::vector<BlockRange> block_ranges(const Model& model, State& s);
 
 // Tests only: with true, every contact goes through the scalar law (the AVX2 path is
 // skipped), so that the two paths can be compared bit for bit. Default false.

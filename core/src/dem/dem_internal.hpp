@@ -20,10 +20,10 @@ inline constexpr std::size_t kBlock = 256;
 inline std::size_t n_blocks(std::size_t n) { return (n + kBlock - 1) / kBlock; }
 
 // Threads of the parallel loops: the setting, or (0 = auto) all of them but no more than one
-// per ~640 particles: below, the two barriers of a step cost about what a second thread
-// saves (bench_dem, 5000 steps, 2 threads, default libgomp wait policy: 500 spheres 1.04x,
-// 1000 1.21x, 2000 1.42x; with OMP_WAIT_POLICY=passive two threads only pay above ~2000).
-// Results do not depend on it.
+// per ~640 particles: below, the synchronisation of a step costs about what a second thread
+// saves (measured with the former two-barrier schedule, bench_dem, 5000 steps, 2 threads,
+// default libgomp wait policy: 500 spheres 1.04x, 1000 1.21x, 2000 1.42x). Results do not
+// depend on it.
 inline int thread_count(const Model& model) {
   if (model.settings.n_threads > 0) return model.settings.n_threads;
   const int by_size = static_cast<int>(model.n_particles / 640) + 1;

@@ -1,9 +1,16 @@
 // The step scheduler: the order in which the passes of contact_kernel.hpp run over the
-// blocks, and on how many threads. steps() fuses stages 2 and 3 (contact forces and
-// integration) into one OpenMP parallel region per Verlet list; contact_forces() runs
-// stage 2 alone. Fixed block order and per-block partial sums: results do not depend on
-// the number of threads.
+// blocks, and on how many threads. steps() runs one OpenMP parallel region per Verlet list;
+// contact_forces() evaluates the forces alone. Fixed block order and per-block partial sums:
+// results do not depend on the number of threads.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <utility>
+#include <vector>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "dem/contact_kernel.hpp"
 
@@ -11,19 +18,206 @@ namespace drilos::core {
 namespace detail {
 namespace {
 
-void record_cracks(const Model& model, State& s, const Kernel& K) {
-  for (std::size_t b = 0; b < K.nb; ++b) record_cracks_block(model, s, K, b);
+// ---- Synchronisation: spin briefly (the waits are microseconds), then sleep on a futex ----
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
 }
 
-// Inside a parallel region (orphaned work-sharing): every block's contacts, then the crack
-// records of the bonds broken in them (rare), in block order.
-void contact_pass(const Model& model, State& s, const Kernel& K) {
-#pragma omp for schedule(static)
-  for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
-  if (any_block(K, kSlotBreaks)) {
-#pragma omp single
-    record_cracks(model, s, K);
+// A counter that threads wait on until it reaches a value; set() publishes (release) the
+// writes made before it. The waiter spins for up to ~1 ms (a step of 10 000 spheres takes
+// ~0.4 ms on two threads; a shorter spin that then slept cost 6 % efficiency in bench_dem,
+// the wake-up of a virtual CPU being slow) and then sleeps (std::atomic::wait, a futex), so
+// a preempted partner costs no more than a wake-up.
+class Counter {
+  static constexpr int kSpin = 30000;  // pauses (~30–70 cycles each)
+
+ public:
+  void set(int v) {
+    value_.store(v, std::memory_order_seq_cst);
+    if (sleepers_.load(std::memory_order_seq_cst) > 0) value_.notify_all();
   }
+  void wait_until(int v) const {
+    for (int n = 0; n < kSpin; ++n) {
+      if (value_.load(std::memory_order_acquire) >= v) return;
+      cpu_relax();
+    }
+    sleepers_.fetch_add(1, std::memory_order_seq_cst);
+    for (int seen = value_.load(std::memory_order_seq_cst); seen < v; seen = value_.load(std::memory_order_acquire))
+      value_.wait(seen, std::memory_order_acquire);
+    sleepers_.fetch_sub(1, std::memory_order_relaxed);
+  }
+
+ private:
+  alignas(64) std::atomic<int> value_{0};
+  mutable std::atomic<int> sleepers_{0};
+};
+
+// A barrier of n threads; each thread counts the barriers it passed in `passed`.
+class Barrier {
+ public:
+  explicit Barrier(int n) : n_(n) {}
+  void wait(int& passed) {
+    ++passed;
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == n_) {
+      arrived_.store(0, std::memory_order_relaxed);
+      released_.set(passed);
+    } else {
+      released_.wait_until(passed);
+    }
+  }
+
+ private:
+  alignas(64) std::atomic<int> arrived_{0};
+  Counter released_;
+  int n_;
+};
+
+// ---- The plan: contiguous block ranges, one per thread ----------------------------------
+//
+// A block's pairs are (i, j > i) with i in the block, so its contacts read its own and later
+// blocks' particles, and a particle gets its pairs from its own and earlier blocks. Thread r
+// owns blocks [s, e). Per step it
+//   A. evaluates the contacts of its boundary blocks [L, e) (those with a pair in a later
+//      thread's blocks) and signals that (thread 0 first ends the previous step: walls,
+//      clock, and signals that);
+//   B. evaluates the contacts of [s, mid) (the blocks that earlier threads' pairs reach);
+//   C. waits for the walls, then evaluates and advances [mid, L) block by block (the
+//      contact results still in cache);
+//   D. waits for the signals of the earlier threads whose pairs reach it (from thread
+//      `wait_from` on) and advances [s, mid), then [L, e);
+// then one barrier, after which every thread reads the same verdict of the step. A thread
+// never advances a particle that another thread's pending contacts read, and every particle
+// sums its pairs in the same order as on one thread. With particles in spatial order (a
+// lattice, the layers of a packing) the boundary is a few blocks and most of the work is in
+// C; in random order every block is boundary and the step is a contact pass and a particle
+// pass with one point-to-point wait between them.
+using Range = BlockRange;
+
+// The ranges for nt threads whose speeds are `speed` (equal when empty or of another size),
+// cut where the cost reaches each thread's share; empty when a thread would get no block.
+std::vector<Range> try_plan(const Kernel& K, const std::vector<std::size_t>& reach,
+                            const std::vector<double>& cum, int nt, const std::vector<double>& speed) {
+  std::vector<Range> plan(static_cast<std::size_t>(nt));
+  const double total = cum.back();
+  const bool weighted = speed.size() == static_cast<std::size_t>(nt);
+  double speed_sum = 0.0;
+  for (int r = 0; r < nt && weighted; ++r) speed_sum += speed[static_cast<std::size_t>(r)];
+  double share = 0.0;
+  std::size_t b = 0;
+  for (int r = 0; r < nt; ++r) {
+    Range& g = plan[static_cast<std::size_t>(r)];
+    g.s = b;
+    share += weighted ? speed[static_cast<std::size_t>(r)] / speed_sum : 1.0 / static_cast<double>(nt);
+    const double target = total * share;
+    while (b < K.nb && (r + 1 == nt || cum[b + 1] <= target)) ++b;
+    g.e = b;
+    if (g.e == g.s) return {};
+  }
+  std::vector<std::size_t> far(plan.size(), 0);  // the last block each thread's pairs read
+  for (std::size_t r = 0; r < plan.size(); ++r) {
+    Range& g = plan[r];
+    g.L = g.e;
+    for (std::size_t q = g.s; q < g.e; ++q) {
+      far[r] = std::max(far[r], reach[q]);
+      if (reach[q] >= g.e && g.L == g.e) g.L = q;
+    }
+    std::size_t touched = g.s;  // the first block that no earlier thread's pairs reach
+    g.wait_from = static_cast<int>(r);
+    for (std::size_t q = 0; q < r; ++q)
+      if (far[q] >= g.s) {
+        touched = std::max(touched, far[q] + 1);
+        g.wait_from = std::min(g.wait_from, static_cast<int>(q));
+      }
+    g.mid = std::min(touched, g.L);
+  }
+  return plan;
+}
+
+// What the plans of one neighbour list are made from: reach[b], the last block whose particles
+// block b's pairs read; cum[b], the cost of the blocks before b (a block's contacts plus twice
+// its particles: the particle pass reads every pair twice).
+struct PlanInputs {
+  std::vector<std::size_t> reach;
+  std::vector<double> cum;
+};
+
+PlanInputs plan_inputs(const Kernel& K) {
+  PlanInputs in;
+  std::vector<std::size_t>& reach = in.reach;
+  std::vector<double>& cum = in.cum;
+  reach.resize(K.nb);
+  cum.assign(K.nb + 1, 0.0);
+  for (std::size_t b = 0; b < K.nb; ++b) {
+    std::size_t far = b;
+    const std::size_t k0 = static_cast<std::size_t>(K.offset[b * kBlock]);
+    const std::size_t k1 = static_cast<std::size_t>(K.offset[block_end(K, b)]);
+    for (std::size_t k = k0; k < k1; ++k) far = std::max(far, static_cast<std::size_t>(K.cj[k]) / kBlock);
+    reach[b] = far;
+    cum[b + 1] = cum[b] + static_cast<double>(k1 - k0) + 2.0 * static_cast<double>(block_end(K, b) - b * kBlock);
+  }
+  return in;
+}
+
+// The plan for at most nt threads (fewer when there are fewer blocks).
+std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, const std::vector<double>& speed) {
+  for (; nt > 1; --nt) {
+    std::vector<Range> plan = try_plan(K, in.reach, in.cum, nt, speed);
+    if (!plan.empty()) return plan;
+  }
+  return {Range{0, 0, K.nb, K.nb}};
+}
+
+// Steps between two re-balancings of the ranges by the threads' measured speeds
+constexpr std::int64_t kBalanceInterval = 32;
+
+// New speeds from each thread's work per step (cost units of its range) over its busy time
+// [s], blended with the old ones (a core that slows down for a while gets less work, and
+// more again later). The cores of a virtual machine can differ by 1.5× for minutes.
+void update_speeds(std::vector<double>& speed, const std::vector<Range>& plan, const PlanInputs& in,
+                   const std::vector<double>& busy_s) {
+  const std::size_t nt = plan.size();
+  if (speed.size() != nt) speed.assign(nt, 1.0);
+  double sum = 0.0;
+  std::vector<double> measured(nt, 0.0);
+  for (std::size_t r = 0; r < nt; ++r) {
+    const double work = in.cum[plan[r].e] - in.cum[plan[r].s];
+    if (!(busy_s[r] > 0.0) || !(work > 0.0)) return;
+    measured[r] = work / busy_s[r];
+    sum += measured[r];
+  }
+  for (std::size_t r = 0; r < nt; ++r) speed[r] = 0.5 * speed[r] + 0.5 * measured[r] / sum * static_cast<double>(nt);
+}
+
+// One thread's verdict of a step over its blocks, and its crack records (with their blocks).
+struct alignas(64) Partial {
+  LargestTwo moved;
+  bool bad = false, breaks = false;
+  std::vector<CrackRecord> cracks;
+  std::vector<std::size_t> crack_block;
+  void reset() {
+    moved = LargestTwo{};
+    bad = breaks = false;
+    cracks.clear();
+    crack_block.clear();
+  }
+};
+
+void contacts_of(const Model& model, const Kernel& K, std::size_t b, Partial& P) {
+  contact_block(K, b, K.blk + b * kStride);
+  record_cracks_block(model, K, b, P.cracks);
+  P.crack_block.resize(P.cracks.size(), b);
+}
+
+// The crack records of a step in block order (each block's in contact order), stamped.
+void merge_cracks(State& s, const std::vector<Partial>& parts) {
+  std::vector<std::pair<std::size_t, const CrackRecord*>> all;
+  for (const Partial& P : parts)
+    for (std::size_t q = 0; q < P.cracks.size(); ++q) all.emplace_back(P.crack_block[q], &P.cracks[q]);
+  std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [b, cr] : all) append_cracks(s, cr, cr + 1);
 }
 
 // End of a step after the particle pass: wall totals, wall motion, clock.
@@ -37,59 +231,114 @@ void finish_step(const Model& model, State& s, const Kernel& K) {
 }  // namespace
 
 void run_steps(const Model& model, State& s, std::int64_t n) {
-  const int nt = thread_count(model);
+  using Clock = std::chrono::steady_clock;
+  const int nt_max = thread_count(model);
   bool rebuild = false;
   std::int64_t done = 0;
   while (done < n) {
     update_neighbours(model, s, rebuild);
     const Kernel K = make_kernel(model, s);
+    const PlanInputs inputs = plan_inputs(K);
+    std::vector<Range> plan = plan_ranges(K, inputs, nt_max, s.thread_speed);
+    const int nt = static_cast<int>(plan.size());
     const std::int64_t todo = n - done;
     std::int64_t taken = 0;
     bool moved = false, failed = false;
-    // One parallel region until the next rebuild: per step a contact pass, the cracks (rare),
-    // a particle pass; the master ends step t − 1 (walls, clock) while the contacts of step t
-    // run, which read neither. Every thread takes the same decisions from the block slots.
-    if (nt == 1) {
-      // One thread: one sweep per step over the blocks, each block's contacts then its
-      // particles (the pairs of block b are (i, j > i), i in b: they read no particle of an
-      // earlier block, and a particle of block b gets all its pairs from blocks ≤ b), so the
-      // contact results are used while still in cache. Same arithmetic as the two passes.
-      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-      for (std::int64_t t = 0; t < todo; ++t) {
-        if (t > 0) finish_step(model, s, K);
-        for (std::size_t b = 0; b < K.nb; ++b) {
-          double* part = K.blk + b * kStride;
-          contact_block(K, b, part);
-          record_cracks_block(model, s, K, b);
-          advance_block(K, b, part);
-        }
-        const bool bad = step_failed(K);
-        moved = list_outdated(K);
-        taken = t + 1;
-        failed = bad;
-        if (bad || moved) break;
-      }
-    } else
+    Barrier barrier(nt);
+    // signal[r] = t + 1: thread r's boundary contacts of step t are done
+    std::vector<Counter> signal(static_cast<std::size_t>(nt));
+    Counter walls_done;  // = t + 1: thread 0 has ended step t − 1 (walls moved, clock)
+    std::vector<Partial> partial[2] = {std::vector<Partial>(static_cast<std::size_t>(nt)),
+                                       std::vector<Partial>(static_cast<std::size_t>(nt))};
+    std::vector<double> busy_s(static_cast<std::size_t>(nt), 0.0);  // since the last balancing
+    // One parallel region until the next rebuild; thread 0 also ends step t − 1 (walls,
+    // clock, cracks) at the start of step t, which the contacts read neither of.
 #pragma omp parallel num_threads(nt)
     {
-#pragma omp for schedule(static)
-      for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-      for (std::int64_t t = 0; t < todo; ++t) {
-#pragma omp master
-        if (t > 0) finish_step(model, s, K);
-        contact_pass(model, s, K);
-#pragma omp for schedule(static)
-        for (std::size_t b = 0; b < K.nb; ++b) advance_block(K, b, K.blk + b * kStride);
-        const bool bad = step_failed(K);
-        const bool mv = list_outdated(K);
-        if (bad || mv || t + 1 == todo) {
-#pragma omp master
-          {
-            taken = t + 1;
-            moved = mv;
-            failed = bad;
+      const int r = omp_get_thread_num();
+      // A team smaller than asked for (nested or limited OpenMP): thread 0 runs it all
+      const bool full = omp_get_num_threads() == nt;
+      if (!full && r == 0) plan = {Range{0, 0, K.nb, K.nb}};
+      if (full || r == 0) {
+        const int team = full ? nt : 1;
+        Barrier solo(1);
+        Barrier& bar = full ? barrier : solo;
+        int passed = 0;
+        Range g = plan[static_cast<std::size_t>(r)];
+        for (std::size_t b = g.s; b < g.e; ++b) pack_block(K, b);
+        bar.wait(passed);
+        for (std::int64_t t = 0; t < todo; ++t) {
+          const int step_mark = static_cast<int>(t + 1);
+          const Clock::time_point t0 = Clock::now();
+          Clock::duration waited{};
+          if (r == 0) {
+            if (t > 0) finish_step(model, s, K);
+            if (team > 1) walls_done.set(step_mark);
           }
-          break;
+          std::vector<Partial>& parts = partial[t & 1];
+          Partial& P = parts[static_cast<std::size_t>(r)];
+          P.reset();
+          for (std::size_t b = g.L; b < g.e; ++b) contacts_of(model, K, b, P);  // A
+          if (r + 1 < team) signal[static_cast<std::size_t>(r)].set(step_mark);
+          for (std::size_t b = g.s; b < g.mid; ++b) contacts_of(model, K, b, P);  // B
+          if (r > 0) {
+            const Clock::time_point w0 = Clock::now();
+            walls_done.wait_until(step_mark);
+            waited += Clock::now() - w0;
+          }
+          for (std::size_t b = g.mid; b < g.L; ++b) {  // C
+            contacts_of(model, K, b, P);
+            advance_block(K, b, K.blk + b * kStride);
+          }
+          if (g.wait_from < r) {  // D
+            const Clock::time_point w0 = Clock::now();
+            for (int q = g.wait_from; q < r; ++q) signal[static_cast<std::size_t>(q)].wait_until(step_mark);
+            waited += Clock::now() - w0;
+          }
+          for (std::size_t b = g.s; b < g.mid; ++b) advance_block(K, b, K.blk + b * kStride);
+          for (std::size_t b = g.L; b < g.e; ++b) advance_block(K, b, K.blk + b * kStride);
+          for (std::size_t b = g.s; b < g.e; ++b) {
+            const double* part = K.blk + b * kStride;
+            P.moved.add(part[kSlotMoved]);
+            P.moved.add(part[kSlotMoved2]);
+            P.bad = P.bad || part[kSlotBadForce] >= 0.0 || part[kSlotBadMotion] >= 0.0;
+            P.breaks = P.breaks || part[kSlotBreaks] > 0.0;
+          }
+          if (team > 1)
+            busy_s[static_cast<std::size_t>(r)] += std::chrono::duration<double>(Clock::now() - t0 - waited).count();
+          bar.wait(passed);
+          // The step's verdict, the same on every thread
+          LargestTwo top;
+          bool bad = false, breaks = false;
+          for (int q = 0; q < team; ++q) {
+            const Partial& Q = parts[static_cast<std::size_t>(q)];
+            top.add(Q.moved.d1);
+            top.add(Q.moved.d2);
+            bad = bad || Q.bad;
+            breaks = breaks || Q.breaks;
+          }
+          if (r == 0 && breaks) merge_cracks(s, parts);
+          const bool mv = top.outdated(K.skin);
+          if (bad || mv || t + 1 == todo) {
+            if (r == 0) {
+              taken = t + 1;
+              moved = mv;
+              failed = bad;
+              if (team > 1) update_speeds(s.thread_speed, plan, inputs, busy_s);
+            }
+            break;
+          }
+          // Every kBalanceInterval steps, new ranges by the speeds measured since the last
+          if (team > 1 && (t + 1) % kBalanceInterval == 0) {
+            if (r == 0) {
+              update_speeds(s.thread_speed, plan, inputs, busy_s);
+              std::fill(busy_s.begin(), busy_s.end(), 0.0);
+              std::vector<Range> next = try_plan(K, inputs.reach, inputs.cum, team, s.thread_speed);
+              if (!next.empty()) plan = std::move(next);
+            }
+            bar.wait(passed);
+            g = plan[static_cast<std::size_t>(r)];
+          }
         }
       }
     }
@@ -104,19 +353,31 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
   }
 }
 
+std::vector<BlockRange> block_ranges(const Model& model, State& s) {
+  const Kernel K = make_kernel(model, s);
+  return plan_ranges(K, plan_inputs(K), thread_count(model), s.thread_speed);
+}
+
 }  // namespace detail
 
 void contact_forces(const Model& model, State& s) {
   using namespace detail;
   const Kernel K = make_kernel(model, s);
+  std::vector<CrackRecord> cracks;
 #pragma omp parallel num_threads(thread_count(model))
   {
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < K.nb; ++b) pack_block(K, b);
-    contact_pass(model, s, K);
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < K.nb; ++b) contact_block(K, b, K.blk + b * kStride);
+    if (any_block(K, kSlotBreaks)) {
+#pragma omp single
+      for (std::size_t b = 0; b < K.nb; ++b) record_cracks_block(model, K, b, cracks);
+    }
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < K.nb; ++b) particle_block(K, b, K.blk + b * kStride, false);
   }
+  append_cracks(s, cracks.data(), cracks.data() + cracks.size());
   const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
   if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));
   sum_walls(s, K);

@@ -11,7 +11,8 @@
 //  5. the crop: primaries whose centre lies in the central box are kept, in walls first
 //     widened to hold them whole and then closed on the crop box (the faces are the DEM's
 //     walls), so no sphere is cut and porosity = 1 - Σ V / V_box exactly;
-//  6. bonds within each aggregate (detect_bonds).
+//  6. bonds within each aggregate (detect_bonds), then the particles relabelled in spatial
+//     order (sort_spatially: layers from the top down; neighbours close in memory).
 // The coating slab: N = (1 - porosity) V_slab / V_primary primaries at random in a taller
 // box, compressed down to the slab thickness by a flat top wall, or (conform) by the matrix
 // itself lowered as a rough rigid piston, so that the coating also fills the relief of the
@@ -277,8 +278,9 @@ Packing generate_matrix(const PackingSettings& s) {
         p.position[i][a] = std::clamp(p.position[i][a], p.box_lo[a] + p.radius[i], p.box_hi[a] - p.radius[i]);
   }
 
-  // 6. Bonds within aggregates
+  // 6. Bonds within aggregates; then the particles relabelled in spatial order
   detect_bonds(p, s.bond_gap, s.weibull_shape, derive_seed(s.seed, kStreamMatrixBonds));
+  sort_spatially(p);
   p.preset = s.preset;
   p.seed = s.seed;
   std::ostringstream d;
@@ -404,6 +406,7 @@ Packing generate_coated(const PackingSettings& s, const Packing& matrix) {
   slab.aggregate.assign(n_coat, -1);
   slab.box_hi = size + lift;
   detect_bonds(slab, s.bond_gap, s.weibull_shape, derive_seed(s.seed, kStreamCoatingBonds));
+  sort_spatially(slab);  // continues the matrix's layers downwards
 
   // Assembly: matrix lifted by the thickness (same indices and bonds), coating appended
   Packing p = matrix;

@@ -169,7 +169,7 @@ TEST(ContactKernel, EveryContactMatchesAnIndependentEvaluationOfTheLaw) {
 TEST(ContactKernel, FusedStepsEqualTheStagesCalledOneByOne) {
   // steps() runs contact_forces and integrate in one parallel region; the same law called
   // stage by stage must give the same motion (up to rounding of fused multiply-adds)
-  // (1 thread: one sweep over the blocks; 2 threads: a contact pass then a particle pass)
+  // (1 thread: one sweep over the blocks; 2 threads: block ranges, step_loop.cpp)
   for (int threads : {1, 2}) {
     Moving a = moving_packing(threads);
     Moving b = moving_packing(threads);

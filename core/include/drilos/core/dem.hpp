@@ -233,6 +233,9 @@ struct State {
                                        // records: (x, y, z, R), then (v, 0), then (ω, 0) blocks
   Contacts contacts_back;              // the previous list during a rebuild
   CellGrid grid;
+  std::vector<double> thread_speed;    // measured speed of each DEM thread (work per second,
+                                       // relative): sizes their block ranges; never changes
+                                       // a result
 };
 
 // A state at rest at the packing positions: walls at the box faces, bottom (zmin) and the

@@ -98,6 +98,14 @@ Packing generate_matrix(const PackingSettings& s);
 // thickness, on top of a freshly generated coating slab.
 Packing generate_coated(const PackingSettings& s, const Packing& matrix);
 
+// Relabels the particles in spatial order, the packing itself unchanged: whole aggregates
+// (single grains for the others) by layers of one aggregate diameter from the top down, within
+// a layer along a 2-D Morton curve; an aggregate's primaries keep their relative order. Bonds
+// follow their particles (i < j) and are sorted by (i, j). Neighbours then lie close in
+// memory, and the DEM's threads own contiguous layers (step_loop.cpp). generate_matrix and
+// generate_coated (the slab, which continues the matrix's layers downwards) call it.
+void sort_spatially(Packing& p);
+
 // Bonds between every pair of the same aggregate (aggregate >= 0) or both of the coating
 // that touch or lie within the detection gap; Weibull factors X / Γ(1 + 1/k) from `seed`.
 // Replaces p.bonds. Pairs of different aggregates, or matrix-coating pairs, never bond.
