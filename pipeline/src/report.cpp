@@ -109,7 +109,7 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
        << " failed (excluded from training).\n";
     if (!fails.str().empty()) md << "\n" << fails.str();
     evidence::range_finding(md, sdir / "ranges" / "ranges.toml");
-    evidence::response(md, records, emp);
+    const std::array<bool, 3> in_sweep = evidence::response(md, records, emp, train.input_names);
     // Calibrated micro parameters
     md << "\n### Calibrated micro parameters\n\n"
        << "| parameter | at mean | at mean + se | at mean − se | mean | cv | paper | paper cv |\n"
@@ -154,6 +154,9 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
     if (paper_sim)
       md << "| paper re-simulation | " << sig(paper_sim->a) << " | " << sig(paper_sim->b) << " | " << sig(paper_sim->c)
          << " | |\n";
+    if (have_resim)
+      evidence::misses(md, {re.a, re.b, re.c}, {cal.predicted[0][0], cal.predicted[0][1], cal.predicted[0][2]}, emp,
+                       in_sweep, cal.objective[0]);
     // Forest
     md << "\n### Random forest (one per output; " << train.n_train << " train / " << train.n_test << " test)\n\n"
        << "| output | R² test | R² OOB |";

@@ -108,34 +108,98 @@ void range_finding(std::ostream& md, const std::filesystem::path& path) {
     md << "\n**The targets are not all reachable within these ranges.** Nearest probe (Eq. 8 objective "
        << sig(100.0 * root.require<double>("nearest_objective")) << " %): E " << sig(at.at(0)) << " Pa, σt "
        << sig(at.at(1)) << " Pa → a " << sig(near.at(0)) << ", b " << sig(near.at(1)) << ", c " << sig(near.at(2))
-       << ".\n";
+       << ".";
+    // Eq. 8 sums relative errors: a response near zero scores ~100 %, one of the wrong sign
+    // more, so the "nearest" probe can be the stiffest corner
+    if (root.require<double>("nearest_objective") > 0.95)
+      md << " (Eq. 8 gives a response near zero about 100 % and one of the wrong sign more, so this probe is "
+            "the least wrong by that measure, not the closest in every value: the nearest draw per value is "
+            "under § Sweep response.)";
+    md << "\n";
   }
 }
 
-void response(std::ostream& md, const std::vector<SimulationRecord>& records, const calib::MacroParameters& emp) {
+std::array<bool, 3> response(std::ostream& md, const std::vector<SimulationRecord>& records,
+                             const calib::MacroParameters& emp, const std::vector<std::string>& input_names) {
   std::array<double, 3> lo, hi;
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
-  std::int64_t n_ok = 0, capped_draws = 0, capped_steps = 0, steps = 0;
+  std::int64_t n_ok = 0, capped_draws = 0, capped_steps = 0, steps = 0, n_negative_b = 0;
+  const auto t = mean_of(emp), se = se_of(emp);
+  std::array<const SimulationRecord*, 3> nearest{};  // per macro parameter, the usable draw nearest its target
   for (const auto& r : records) {
     steps += static_cast<std::int64_t>(r.pc.size());
     capped_steps += r.n_unconverged;
     capped_draws += r.n_unconverged > 0 ? 1 : 0;
     if (r.status != RunStatus::ok) continue;
     ++n_ok;
+    n_negative_b += r.b < 0.0 ? 1 : 0;
     const std::array<double, 3> m = {r.a, r.b, r.c};
-    for (std::size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], m[k]), hi[k] = std::max(hi[k], m[k]);
+    for (std::size_t k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], m[k]), hi[k] = std::max(hi[k], m[k]);
+      const std::array<double, 3> n = nearest[k] ? std::array<double, 3>{nearest[k]->a, nearest[k]->b, nearest[k]->c}
+                                                 : std::array<double, 3>{};
+      if (!nearest[k] || std::abs(m[k] - t[k]) < std::abs(n[k] - t[k])) nearest[k] = &r;
+    }
   }
   md << "\n### Sweep response against the targets\n\n| | target (mean ± se) | sweep span (" << n_ok
      << " usable draws) | target inside |\n|---|---|---|---|\n";
-  const auto t = mean_of(emp), se = se_of(emp);
+  std::array<bool, 3> inside{};
   for (std::size_t k = 0; k < 3; ++k) {
-    const bool inside = n_ok > 0 && t[k] + se[k] >= lo[k] && t[k] - se[k] <= hi[k];
+    inside[k] = n_ok > 0 && t[k] + se[k] >= lo[k] && t[k] - se[k] <= hi[k];
     md << "| " << kMacro[k] << " | " << sig(t[k]) << " ± " << sig(se[k]) << " | "
-       << (n_ok > 0 ? sig(lo[k]) + " … " + sig(hi[k]) : "–") << " | " << (inside ? "yes" : "**no**") << " |\n";
+       << (n_ok > 0 ? sig(lo[k]) + " … " + sig(hi[k]) : "–") << " | " << (inside[k] ? "yes" : "**no**") << " |\n";
+  }
+  // Each target out of reach: on which side, how far, the nearest draw and where it is
+  bool first = true;
+  for (std::size_t k = 0; k < 3 && n_ok > 0; ++k) {
+    if (inside[k]) continue;
+    if (first) md << "\nOut of the sweep's reach:\n\n";
+    first = false;
+    const SimulationRecord& r = *nearest[k];
+    const double v = k == 0 ? r.a : (k == 1 ? r.b : r.c);
+    const bool above = t[k] - se[k] > hi[k];
+    md << "- **" << kMacro[k] << "**: the target lies " << (above ? "above" : "below") << " every usable draw; the nearest, "
+       << sig(v) << ", is " << sig(std::abs(v - t[k]) / se[k], 3) << " se from the mean (draw " << r.index;
+    for (std::size_t q = 0; q < r.params.size(); ++q) {
+      md << ", ";
+      if (q < input_names.size()) md << input_names[q];
+      else md << "parameter " << q;
+      md << " " << sig(r.params[q], 3);
+    }
+    md << ").";
+    if (k == 1 && t[k] > 0.0 && n_negative_b > 0)
+      md << " b < 0 in " << n_negative_b << " of " << n_ok
+         << " draws: the simulated sample swells back after air entry where the measured one keeps shrinking.";
+    md << "\n";
   }
   md << "\nEquilibrium: " << capped_steps << " of " << steps << " pressure steps hit the DEM step cap (in "
      << capped_draws << " of " << records.size() << " draws); the others reached the equilibrium criteria.\n";
+  return inside;
+}
+
+void misses(std::ostream& md, const std::array<double, 3>& resimulated, const std::array<double, 3>& predicted,
+            const calib::MacroParameters& emp, const std::array<bool, 3>& in_sweep, double objective) {
+  const auto t = mean_of(emp), se = se_of(emp);
+  bool first = true;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (std::abs(resimulated[k] - t[k]) <= se[k]) continue;
+    if (first) md << "\nWhy the re-simulated values outside the mean ± se missed:\n\n";
+    first = false;
+    md << "- **" << kMacro[k] << "**: ";
+    if (!in_sweep[k])
+      md << "out of the sweep's reach (no draw within the target's mean ± se; § Sweep response).";
+    else if (std::abs(predicted[k] - t[k]) <= se[k])
+      md << "inside the sweep's span, and the forest predicted " << sig(predicted[k])
+         << " at the optimum (within se); the re-simulation gives " << sig(resimulated[k])
+         << ": the forest's error at that point.";
+    else
+      md << "inside the sweep's span, but the forest's prediction at the optimum, " << sig(predicted[k]) << ", is "
+         << sig(std::abs(predicted[k] - t[k]) / se[k], 3)
+         << " se from the mean too: the Eq. 8 optimum trades it against the other values (objective "
+         << sig(100.0 * objective, 3) << " %).";
+    md << "\n";
+  }
 }
 
 void figures(std::ostream& md, const std::filesystem::path& fig_dir, const std::string& stage,

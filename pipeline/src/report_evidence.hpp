@@ -27,8 +27,20 @@ void render(std::ostream& md, const std::filesystem::path& dir, const std::strin
 void range_finding(std::ostream& md, const std::filesystem::path& ranges_toml);
 
 // Span of the usable draws' a, b, c against the empirical mean ± se (inside / outside), and
-// the pressure steps that hit the DEM step cap (draws affected, steps in all).
-void response(std::ostream& md, const std::vector<SimulationRecord>& records, const calib::MacroParameters& emp);
+// the pressure steps that hit the DEM step cap (draws affected, steps in all). For each
+// target outside the span, a line that says on which side, by how many se, which draw came
+// nearest (its micro parameters, named by `input_names`) and, for b, how many draws swell
+// back after air entry (b < 0) against a measured b > 0. Returns, per macro parameter,
+// whether its target ± se lies inside the span.
+std::array<bool, 3> response(std::ostream& md, const std::vector<SimulationRecord>& records,
+                             const calib::MacroParameters& emp, const std::vector<std::string>& input_names = {});
+
+// Why each re-simulated value outside the empirical mean ± se missed, from measurements: out
+// of the sweep's reach (`in_sweep` false), or inside it and missed by the forest at the
+// optimum (its prediction within se, the re-simulation not), or the Eq. 8 compromise (the
+// forest's prediction at the optimum outside se too). Nothing when all three are within.
+void misses(std::ostream& md, const std::array<double, 3>& resimulated, const std::array<double, 3>& predicted,
+            const calib::MacroParameters& emp, const std::array<bool, 3>& in_sweep, double objective);
 
 // The forest's scores per output, as Fig. 7 shows them.
 struct ForestScores {

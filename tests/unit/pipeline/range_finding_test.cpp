@@ -186,6 +186,64 @@ TEST(ReportEvidence, SweepSpanAgainstTheTargetsAndTheCappedStepsAreCounted) {
   EXPECT_NE(s.find("4 of 10 pressure steps hit the DEM step cap (in 3 of 4 draws)"), std::string::npos) << s;
 }
 
+TEST(ReportEvidence, EachTargetOutOfReachNamesItsSideTheNearestDrawAndTheSwellingDraws) {
+  // a within reach; b > 0 measured, every draw b < 0; c above every draw
+  std::vector<pl::SimulationRecord> recs(3);
+  const double a[3] = {1e-6, 2e-6, 3e-6}, b[3] = {-1e-7, -2e-7, -3e-7}, c[3] = {1e-3, 4e-3, 2e-3};
+  for (int k = 0; k < 3; ++k) {
+    recs[k].index = 10 + k;
+    recs[k].a = a[k], recs[k].b = b[k], recs[k].c = c[k];
+    recs[k].params = {1e5 * (k + 1), 100.0 * (k + 1)};
+    recs[k].pc = {100};
+  }
+  drilos::calib::MacroParameters t;
+  t.a = 2.5e-6, t.se_a = 1e-7, t.b = 1e-6, t.se_b = 1e-8, t.c = 1e-2, t.se_c = 1e-3;
+  std::ostringstream md;
+  const auto inside = pl::evidence::response(md, recs, t, {"matrix_young_Pa", "matrix_bond_strength_Pa"});
+  const std::string s = md.str();
+  EXPECT_TRUE(inside[0]);
+  EXPECT_FALSE(inside[1]);
+  EXPECT_FALSE(inside[2]);
+  EXPECT_EQ(s.find("- **a**"), std::string::npos) << s;
+  // b: nearest draw 10 (b −1e-7: (1e-6 + 1e-7) / 1e-8 = 110 se), all three swell
+  EXPECT_NE(s.find("- **b**: the target lies above every usable draw; the nearest, -1e-07, is 110 se from the mean "
+                   "(draw 10, matrix_young_Pa 1e+05, matrix_bond_strength_Pa 100). b < 0 in 3 of 3 draws"),
+            std::string::npos)
+      << s;
+  // c: nearest draw 11 (4e-3: 6e-3 / 1e-3 = 6 se)
+  EXPECT_NE(s.find("- **c**: the target lies above every usable draw; the nearest, 0.004, is 6 se from the mean "
+                   "(draw 11, matrix_young_Pa 2e+05, matrix_bond_strength_Pa 200)."),
+            std::string::npos)
+      << s;
+}
+
+TEST(ReportEvidence, EachReSimulationMissIsOutOfReachAForestErrorOrTheObjectivesCompromise) {
+  drilos::calib::MacroParameters t;
+  t.a = 1.0, t.se_a = 0.1, t.b = 1.0, t.se_b = 0.1, t.c = 1.0, t.se_c = 0.1;
+  std::ostringstream md;
+  // a within (no line); b out of the sweep's reach; c: forest within se, re-simulation not
+  pl::evidence::misses(md, {1.05, 0.5, 1.5}, {1.0, 0.5, 1.02}, t, {true, false, true}, 0.2);
+  std::string s = md.str();
+  EXPECT_EQ(s.find("- **a**"), std::string::npos) << s;
+  EXPECT_NE(s.find("- **b**: out of the sweep's reach"), std::string::npos) << s;
+  EXPECT_NE(s.find("- **c**: inside the sweep's span, and the forest predicted 1.02 at the optimum (within se); the "
+                   "re-simulation gives 1.5: the forest's error at that point."),
+            std::string::npos)
+      << s;
+  // the forest's prediction out of se as well: the compromise of Eq. 8
+  md.str("");
+  pl::evidence::misses(md, {1.0, 1.0, 1.4}, {1.0, 1.0, 1.3}, t, {true, true, true}, 0.05);
+  s = md.str();
+  EXPECT_NE(s.find("- **c**: inside the sweep's span, but the forest's prediction at the optimum, 1.3, is 3 se from "
+                   "the mean too: the Eq. 8 optimum trades it against the other values (objective 5 %)."),
+            std::string::npos)
+      << s;
+  // all within: nothing
+  md.str("");
+  pl::evidence::misses(md, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}, t, {true, true, true}, 0.0);
+  EXPECT_TRUE(md.str().empty());
+}
+
 TEST(ReportEvidence, ThroatClassesOfEachStagesPackingAreTabulatedAsFractions) {
   // Two stages' run files with hand-set class counts; a stage without its run file is left out
   const auto dir = fresh_dir("fig6");
