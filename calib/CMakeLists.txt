@@ -1,7 +1,6 @@
 # drilos::calib — strain-pressure curve analysis, experiment processing, NLopt inversion.
 # Knows drilos::ml and NLopt (NLopt inside the inversion source only).
 add_library(drilos_calib STATIC
-  src/csv_table.cpp
   src/empirical.cpp
   src/calibration_io.cpp
   src/experiment.cpp

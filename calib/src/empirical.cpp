@@ -5,7 +5,7 @@
 #include <limits>
 #include <sstream>
 
-#include "csv_table.hpp"
+#include "drilos/base/csv_table.hpp"
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 
@@ -25,7 +25,7 @@ std::string field(double v) {
 }  // namespace
 
 std::vector<MacroParameters> read_empirical_csv(const std::filesystem::path& path) {
-  const auto t = detail::CsvTable::read(path);
+  const auto t = CsvTable::read(path);
   // Required columns, in any order
   const int c_source = t.require("source"), c_treat = t.require("treatment"),
             c_n = t.require("n_samples");

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "csv_table.hpp"
+#include "drilos/base/csv_table.hpp"
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 #include "format.hpp"
@@ -17,7 +17,7 @@ namespace {
 using detail::num;
 
 // Times must increase strictly (a sensor clock never runs backwards or repeats a stamp).
-void require_increasing(const detail::CsvTable& t, int col, const std::vector<double>& time) {
+void require_increasing(const CsvTable& t, int col, const std::vector<double>& time) {
   for (std::size_t i = 1; i < time.size(); ++i)
     if (!(time[i] > time[i - 1]))
       t.fail_at(i, col, num(time[i]) + " after " + num(time[i - 1]), "strictly increasing times");
@@ -26,7 +26,7 @@ void require_increasing(const detail::CsvTable& t, int col, const std::vector<do
 }  // namespace
 
 LaserSeries read_laser_csv(const std::filesystem::path& path) {
-  const auto t = detail::CsvTable::read(path);
+  const auto t = CsvTable::read(path);
   LaserSeries s;
   s.source = path.string();
   // Columns: time_s, then height_mm or a profile of several columns
@@ -63,7 +63,7 @@ LaserSeries read_laser_csv(const std::filesystem::path& path) {
 }
 
 TensiometerSeries read_tensiometer_csv(const std::filesystem::path& path) {
-  const auto t = detail::CsvTable::read(path);
+  const auto t = CsvTable::read(path);
   TensiometerSeries s;
   s.source = path.string();
   const int c_time = t.require("time_s");
@@ -138,7 +138,7 @@ std::vector<double> moving_average(std::span<const double> v, int window) {
 }
 
 std::vector<ManifestEntry> read_manifest(const std::filesystem::path& path) {
-  const auto t = detail::CsvTable::read(path);
+  const auto t = CsvTable::read(path);
   const std::filesystem::path dir = path.parent_path();
   const int c_sample = t.require("sample"), c_treat = t.require("treatment"),
             c_laser = t.require("laser"), c_tens = t.require("tensiometer"),

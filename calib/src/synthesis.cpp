@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "csv_table.hpp"
+#include "drilos/base/csv_table.hpp"
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/base/random.hpp"
@@ -198,7 +198,7 @@ std::vector<SyntheticSample> synthesize_experiment(const std::filesystem::path& 
 namespace drilos::calib {
 
 std::vector<SyntheticSample> read_truth_csv(const std::filesystem::path& path) {
-  const auto t = detail::CsvTable::read(path);
+  const auto t = CsvTable::read(path);
   const int cs = t.require("sample"), ct = t.require("treatment"), ca = t.require("a_per_Pa"),
             cb = t.require("b_per_Pa"), cc = t.require("c"), cx = t.require("x_star_Pa"),
             ch = t.require("initial_height_mm");

@@ -6,7 +6,8 @@ add_library(drilos_base STATIC
   src/folder_lock.cpp
   src/h5.cpp
   src/toml_config.cpp
-  src/doc_tree.cpp)
+  src/doc_tree.cpp
+  src/csv_table.cpp)
 add_library(drilos::base ALIAS drilos_base)
 target_include_directories(drilos_base PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "drilos/base/atomic_file.hpp"
+#include "drilos/base/csv_table.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/base/toml_config.hpp"
@@ -42,27 +43,28 @@ struct Curve {
   }
 };
 
+// A curve.csv (CsvTable: the file, line and column of a bad field in the message). Fields
+// that are empty or "nan" (a quantity a step did not measure) become NaN.
 Curve read_curve(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) fail(path.string(), "report", "a file that cannot be opened", "the re-simulation's curve.csv");
+  if (!std::filesystem::exists(path))
+    fail(path.string(), "report", "a file that does not exist", "the re-simulation's curve.csv");
+  const CsvTable t = CsvTable::read(path);
   Curve c;
-  std::string line;
-  if (!std::getline(in, line)) fail(path.string(), "line 1", "an empty file", "a header line");
-  std::stringstream h(line);
-  for (std::string f; std::getline(h, f, ',');) c.names.push_back(f.substr(0, f.find(" [")));
+  for (const auto& h : t.header) c.names.push_back(h.substr(0, h.find(" [")));
   c.columns.resize(c.names.size());
-  for (std::int64_t row = 2; std::getline(in, line); ++row) {
-    std::stringstream r(line);
-    std::size_t k = 0;
-    for (std::string f; std::getline(r, f, ',') && k < c.columns.size(); ++k) {
+  for (std::size_t row = 0; row < t.rows.size(); ++row)
+    for (std::size_t k = 0; k < c.columns.size(); ++k) {
+      const std::string& f = t.text(row, static_cast<int>(k));
       char* end = nullptr;
       const double v = std::strtod(f.c_str(), &end);
-      c.columns[k].push_back(end == f.c_str() ? std::numeric_limits<double>::quiet_NaN() : v);
+      if (f.empty() || end != f.c_str() + f.size()) {
+        if (!f.empty() && f != "nan" && f != "NaN" && f != "-nan")
+          t.fail_at(row, static_cast<int>(k), "'" + f + "'", "a number");
+        c.columns[k].push_back(std::numeric_limits<double>::quiet_NaN());
+      } else {
+        c.columns[k].push_back(v);
+      }
     }
-    if (k != c.columns.size())
-      fail(path.string(), "line " + std::to_string(row), std::to_string(k) + " fields",
-           std::to_string(c.columns.size()) + " (the header's)");
-  }
   return c;
 }
 

@@ -104,6 +104,19 @@ TEST(ReportEvidence, FigsEightNineCarryTheStrainOfThePlusAndMinusSeReSimulations
   } catch (const drilos::Error& e) {
     EXPECT_NE(std::string(e.what()).find("other.csv"), std::string::npos) << e.what();
   }
+  // A field that is not a number names the file, line and column
+  write_curve(dir / "bad.csv", pc, {1e-3, 2e-3, 2.5e-3}, {"1e-7", "fast", "1e-7"}, {"1.5", "1.5", "1.5"});
+  try {
+    std::ostringstream md4;
+    pl::evidence::figures(md4, dir / "fig", "matrix", scores(), {dir / "bad.csv", dir / "plus.csv", dir / "minus.csv"},
+                          target(), {});
+    FAIL() << "no error";
+  } catch (const drilos::Error& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("bad.csv"), std::string::npos) << w;
+    EXPECT_NE(w.find("line 3"), std::string::npos) << w;
+    EXPECT_NE(w.find("'fast'"), std::string::npos) << w;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -1,13 +1,14 @@
 #pragma once
-// Internal: a small CSV table reader for the calib text formats. A header line of column
-// names, comma-separated fields, lines starting with '#' are comments, blank lines are
-// skipped. Fields are kept as strings; number() parses one with the file, line and column
-// in the message.
+// A small CSV table reader for the text formats (calib's experiment and empirical files,
+// drilos-simulate's curve.csv read by the report). A header line of column names,
+// comma-separated fields, lines starting with '#' are comments, blank lines are skipped.
+// Fields are kept as strings; number() parses one with the file, line and column in the
+// message.
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace drilos::calib::detail {
+namespace drilos {
 
 struct CsvTable {
   std::string source;                      // file name (for messages)
@@ -32,4 +33,4 @@ struct CsvTable {
                             const std::string& expected) const;
 };
 
-}  // namespace drilos::calib::detail
+}  // namespace drilos

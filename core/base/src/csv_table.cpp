@@ -1,5 +1,5 @@
-// Internal CSV table reader (see csv_table.hpp).
-#include "csv_table.hpp"
+// CSV table reader (drilos/base/csv_table.hpp).
+#include "drilos/base/csv_table.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "drilos/base/error.hpp"
 
-namespace drilos::calib::detail {
+namespace drilos {
 namespace {
 
 std::string trim(const std::string& s) {
@@ -106,4 +106,4 @@ void CsvTable::fail_at(std::size_t row, int col, const std::string& found,
        found, expected);
 }
 
-}  // namespace drilos::calib::detail
+}  // namespace drilos
