@@ -58,8 +58,9 @@ int run(int argc, char** argv) {
   app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
       ->required();
   app.add_option("--box", box_text, "box of a text packing: x0,y0,z0,x1,y1,z1 [m] (default: bounding box)");
-  app.add_option("--config", config_path,
-                 "TOML with [drainage], [dem], [materials.matrix|coating], or a whole preset (name or file)");
+  app.add_option("--preset,--config", config_path,
+                 "a preset (name or file), or a TOML with [drainage], [dem], [materials.matrix|coating] "
+                 "(--preset as in drilos run and drilos-pack; --config is the same option)");
   app.add_option("--micro", micro_path, "TOML with [materials.matrix|coating] young, bond_strength");
   app.add_option("--young", young, "matrix particle stiffness E [Pa]");
   app.add_option("--bond-strength", bond, "matrix bond strength σt [Pa]");

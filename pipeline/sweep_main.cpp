@@ -26,7 +26,8 @@ int run(int argc, char** argv) {
   std::int64_t n = -1, stop_after = -1;
   bool quiet = false;
   app.add_option("packing", packing_path, "packing.h5 (or a text packing)")->required();
-  app.add_option("--config", config, "preset name or TOML file with [sweep], [drainage], [dem], [materials.*]")
+  app.add_option("--preset,--config", config,
+                 "preset name or TOML file with [sweep], [drainage], [dem], [materials.*] (--config is the same option)")
       ->capture_default_str();
   app.add_option("--out", out, "sweep folder (runs/ and sweep.h5)")->capture_default_str();
   app.add_option("--material", material, "varied material: matrix or coating (overrides [sweep] material)");

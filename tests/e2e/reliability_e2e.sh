@@ -85,8 +85,9 @@ case "$case" in
       2>"$work/a.err" || die "--config ci.toml --pc-step: $(cat "$work/a.err")"
     got=$(awk -F, 'NR > 1 { printf "%s%g", (NR > 2 ? " " : ""), $1 }' "$work/a/curve.csv")
     [ "$got" = "500 1500 2500 3500 4500 5500" ] || die "--pc-step 1000 ran pc = $got, expected 500 1500 … 5500"
-    "$bin/drilos-simulate" "$data/fcc_small.txt" --config ci --rigid --pc-last 2000 --out "$work/b" --quiet \
-      2>"$work/b.err" || die "--config ci --pc-last: $(cat "$work/b.err")"
+    # --preset is the same option as --config (as in drilos run and drilos-pack)
+    "$bin/drilos-simulate" "$data/fcc_small.txt" --preset ci --rigid --pc-last 2000 --out "$work/b" --quiet \
+      2>"$work/b.err" || die "--preset ci --pc-last: $(cat "$work/b.err")"
     got=$(awk -F, 'NR > 1 { printf "%s%g", (NR > 2 ? " " : ""), $1 }' "$work/b/curve.csv")
     [ "$got" = "500 1000 1500 2000" ] || die "--pc-last 2000 ran pc = $got, expected 500 1000 1500 2000"
     ;;
