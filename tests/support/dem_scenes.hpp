@@ -81,4 +81,46 @@ inline void walls_off(core::State& s) {
   for (auto& w : s.walls) w.mode = core::WallMode::kOff;
 }
 
+// A bonded lattice crushed by the top wall under gravity (weak bonds, 870 Pa: they break in
+// tension and shear; the neighbour list is rebuilt on the way). crush_start() gives the state
+// with the top wall on the highest sphere, moving down 0.4 % of a mean radius per step.
+struct CrushSpec {
+  std::size_t n_particles = 600;
+  std::uint64_t seed = 21;
+  int threads = 1;
+  bool rebond = false;
+  bool shuffle = false;  // particles in random order
+};
+struct Crush {
+  core::Packing packing;
+  core::Model model;
+};
+inline Crush crush_scene(const CrushSpec& spec) {
+  Crush c;
+  BondedPackingSpec ps;
+  ps.n_particles = spec.n_particles;
+  ps.seed = spec.seed;
+  ps.shuffle = spec.shuffle;
+  c.packing = bonded_lattice_packing(ps);
+  core::MaterialParams m;
+  m.young_Pa = 6.7e6;
+  m.bond_strength_Pa = 870.0;
+  core::DemSettings set;
+  set.n_threads = spec.threads;
+  set.rebond = spec.rebond;
+  set.gravity_m_s2 = core::Vec3(0, 0, -9.81);
+  set.density_scaling = 1e4;
+  c.model = core::make_model(c.packing, {m}, set);
+  return c;
+}
+inline core::State crush_start(const Crush& c) {
+  core::State s = core::make_state(c.model, c.packing);
+  double top = 0.0;
+  for (std::size_t q = 0; q < c.model.n_particles; ++q) top = std::max(top, s.position[q].z() + c.model.radius[q]);
+  s.walls[5].mode = core::WallMode::kVelocity;
+  s.walls[5].position_m = top;
+  s.walls[5].velocity_m_s = -0.004 * c.model.mean_radius / s.dt_s;
+  return s;
+}
+
 }  // namespace drilos::test

@@ -17,36 +17,9 @@ namespace {
 
 // A bonded packing crushed by the top wall moving down: bonds break (tensile and shear),
 // contacts open and close, neighbour lists are rebuilt.
-struct Crush {
-  Packing packing;
-  Model model;
-};
-Crush crush_scene(int threads, bool rebond) {
-  Crush c;
-  test::BondedPackingSpec spec;
-  spec.n_particles = 600;
-  spec.seed = 21;
-  c.packing = test::bonded_lattice_packing(spec);
-  MaterialParams m;
-  m.young_Pa = 6.7e6;
-  m.bond_strength_Pa = 870.0;
-  DemSettings set;
-  set.n_threads = threads;
-  set.rebond = rebond;
-  set.gravity_m_s2 = Vec3(0, 0, -9.81);
-  set.density_scaling = 1e4;
-  c.model = make_model(c.packing, {m}, set);
-  return c;
-}
-State crush_start(const Crush& c) {
-  State s = make_state(c.model, c.packing);
-  double top = 0.0;
-  for (std::size_t q = 0; q < c.model.n_particles; ++q) top = std::max(top, s.position[q].z() + c.model.radius[q]);
-  s.walls[5].mode = WallMode::kVelocity;
-  s.walls[5].position_m = top;
-  s.walls[5].velocity_m_s = -0.004 * c.model.mean_radius / s.dt_s;  // 0.4 % of a radius per step
-  return s;
-}
+using test::Crush;
+using test::crush_start;
+Crush crush_scene(int threads, bool rebond) { return test::crush_scene({.threads = threads, .rebond = rebond}); }
 
 std::filesystem::path temp_file(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("drilos_dem_" + name + "_" + std::to_string(::getpid()) + ".h5");

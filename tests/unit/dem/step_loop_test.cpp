@@ -16,39 +16,11 @@ using detail::BlockRange;
 
 namespace {
 
-struct Crush {
-  Packing packing;
-  Model model;
-};
-
-// A bonded lattice of 3000 spheres (12 blocks) crushed by the top wall under gravity: weak
-// bonds break in tension and shear, the neighbour list is rebuilt on the way.
+using test::Crush;
+using test::crush_start;
+// 3000 spheres: 12 blocks
 Crush crush_scene(int threads, bool shuffle) {
-  Crush c;
-  test::BondedPackingSpec spec;
-  spec.n_particles = 3000;
-  spec.seed = 5;
-  spec.shuffle = shuffle;
-  c.packing = test::bonded_lattice_packing(spec);
-  MaterialParams m;
-  m.young_Pa = 6.7e6;
-  m.bond_strength_Pa = 870.0;
-  DemSettings set;
-  set.n_threads = threads;
-  set.gravity_m_s2 = Vec3(0, 0, -9.81);
-  set.density_scaling = 1e4;
-  c.model = make_model(c.packing, {m}, set);
-  return c;
-}
-
-State crush_start(const Crush& c) {
-  State s = make_state(c.model, c.packing);
-  double top = 0.0;
-  for (std::size_t q = 0; q < c.model.n_particles; ++q) top = std::max(top, s.position[q].z() + c.model.radius[q]);
-  s.walls[5].mode = WallMode::kVelocity;
-  s.walls[5].position_m = top;
-  s.walls[5].velocity_m_s = -0.004 * c.model.mean_radius / s.dt_s;
-  return s;
+  return test::crush_scene({.n_particles = 3000, .seed = 5, .threads = threads, .shuffle = shuffle});
 }
 
 struct CrushRun {
