@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     drilos::Rng rng(2);
     auto pos = pk.position;
     for (const double pc : s.pc_steps) {
-      if (cur.has_throat_radii) invade(cur, cst, pc, s);
+      if (cur.has_throat_radii && cur.has_pore_sizes) invade(cur, cst, pc, s);
       // particles move a little between steps, as after a DEM equilibration
       for (std::size_t i = 0; i < pos.size(); ++i)
         for (int k = 0; k < 3; ++k)
@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
   };
   PoreNetworkSettings forces_only;
   forces_only.compute_throat_radii = false;
+  forces_only.compute_pore_sizes = false;  // as drilos-simulate's forces-only rebuilds
   const Remesh full = remesh(PoreNetworkSettings{}), lean = remesh(forces_only);
   const Acc& rebuild = full.rebuild;
   const Acc& transfer = full.transfer;
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
   std::printf("    rebuilds                               %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
               rebuild.cpu, rebuild.wall, full.tri, full.pore, full.throat);
   std::printf("    phase transfer                         %8.4f  %8.4f\n", transfer.cpu, transfer.wall);
-  std::printf("    forces-only rebuilds (no throat radii) %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
+  std::printf("    forces-only rebuilds (no radii, sizes)  %8.4f  %8.4f  (wall: triangulation %.3f, pores %.3f, throats %.3f)\n",
               lean.rebuild.cpu, lean.rebuild.wall, lean.tri, lean.pore, lean.throat);
   std::printf("    their phase transfer                   %8.4f  %8.4f\n", lean.transfer.cpu, lean.transfer.wall);
   std::printf("    per rebuild + transfer: full %.2f ms CPU, forces-only %.2f ms CPU\n",

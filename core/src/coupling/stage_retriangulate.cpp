@@ -52,6 +52,7 @@ void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
   PoreNetworkSettings ps;
   ps.wall_throat_radius = c.s.wall_throat_radius;
   ps.compute_throat_radii = !forces_only;
+  ps.compute_pore_sizes = !forces_only;  // a forces-only network is never invaded or observed
   PoreNetwork next = build_pore_network(c.positions(), c.packing.radius, lo, hi, ps);
   r.t_triangulation += seconds_since(t0);
   t0 = Clock::now();

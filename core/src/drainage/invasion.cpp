@@ -211,6 +211,9 @@ InvasionReport invade(const PoreNetwork& net, DrainageState& st, double pc, cons
   if (!net.has_throat_radii)
     fail("", "invade", "a network built without throat entry radii (compute_throat_radii = false)",
          "a network built with compute_throat_radii = true");
+  if (!net.has_pore_sizes)
+    fail("", "invade", "a network built without pore volumes and body radii (compute_pore_sizes = false)",
+         "a network built with compute_pore_sizes = true");
   return invade(graph_of(net), st, pc, s);
 }
 
@@ -228,6 +231,9 @@ double saturation(const PoreGraph& g, const DrainageState& st, const DrainageSet
 }
 
 double saturation(const PoreNetwork& net, const DrainageState& st, const DrainageSettings& s) {
+  if (!net.has_pore_sizes)
+    fail("", "saturation", "a network built without pore volumes (compute_pore_sizes = false)",
+         "a network built with compute_pore_sizes = true");
   return saturation(graph_of(net), st, s);
 }
 

@@ -10,15 +10,6 @@
 namespace drilos::core {
 
 namespace {
-// A real vertex of each pore of `net`, the walking hint for locating its centre.
-std::vector<std::int32_t> hint_particles(const PoreNetwork& net) {
-  std::vector<std::int32_t> h(static_cast<std::size_t>(net.n_pores()), -1);
-  for (std::int32_t p = 0; p < net.n_pores(); ++p)
-    for (const auto v : net.pore_vertex[p])
-      if (!is_face_vertex(v)) { h[p] = v; break; }
-  return h;
-}
-
 void check_state(const PoreNetwork& net, const DrainageState& st, const char* where) {
   const auto n = static_cast<std::size_t>(net.n_pores());
   if (st.phase.size() != n || st.trapped.size() != n || st.trap_pc.size() != n)
@@ -31,7 +22,7 @@ std::vector<std::uint8_t> transfer_phases(const PoreNetwork& old_net, const Drai
                                           const PoreNetwork& new_net) {
   check_state(old_net, old_state, "transfer_phases");
   // Each new pore takes the phase of the old pore holding its centre (water if none)
-  const auto owner = detail::locate_pores(old_net, new_net.pore_centre, hint_particles(new_net));
+  const auto owner = detail::locate_pore_centres(old_net, new_net);
   std::vector<std::uint8_t> phase(owner.size(), kWater);
   for (std::size_t p = 0; p < owner.size(); ++p)
     if (owner[p] >= 0) phase[p] = old_state.phase[owner[p]];
@@ -41,7 +32,7 @@ std::vector<std::uint8_t> transfer_phases(const PoreNetwork& old_net, const Drai
 DrainageState transfer_state(const PoreNetwork& old_net, const DrainageState& old_state,
                              const PoreNetwork& new_net, const DrainageSettings& settings) {
   check_state(old_net, old_state, "transfer_state");
-  const auto owner = detail::locate_pores(old_net, new_net.pore_centre, hint_particles(new_net));
+  const auto owner = detail::locate_pore_centres(old_net, new_net);
   const auto n = static_cast<std::size_t>(new_net.n_pores());
   DrainageState st;
   st.pc = old_state.pc;

@@ -5,8 +5,10 @@
 #include "drilos/core/pore_network.hpp"
 
 namespace drilos::core::detail {
-// Pore containing each point, -1 where none. hint_particle[i] (optional, -1 for none): a
-// particle near point i, whose cells start the walk.
-std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
-                                       const std::vector<std::int32_t>& hint_particle = {});
+// The old pore (of `network`) holding each pore centre of `new_net`, -1 where none: the same
+// cells as walks that start from a cell of a real vertex of each new pore (the former scheme),
+// since the cell that holds a point inside it does not depend on where the walk starts,
+// but each walk of a pore that `network` already had (same four vertices; most of them after
+// a small move) starts in that pore's own cell, which mostly still holds the centre.
+std::vector<std::int32_t> locate_pore_centres(const PoreNetwork& network, const PoreNetwork& new_net);
 }  // namespace drilos::core::detail

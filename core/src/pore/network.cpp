@@ -35,7 +35,10 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb0 = CGAL::Regular_triangulation_vertex_base_3<K>;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::int32_t, K, Vb0>;
-using Cb0 = CGAL::Regular_triangulation_cell_base_3<K>;
+// Hidden points are not kept in the cells: the network reads only which particles are
+// vertices, and an insertion-only triangulation never un-hides a point; the cells are smaller
+// and the TDS makes the same cells in the same order (same pore numbering).
+using Cb0 = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<std::int32_t, K, Cb0>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Sequential_tag>;
 using RT = CGAL::Regular_triangulation_3<K, Tds>;
@@ -48,6 +51,7 @@ namespace detail {
 struct Triangulation {
   RT rt;
   std::vector<RT::Vertex_handle> particle_vertex;  // per particle, null if hidden
+  std::vector<RT::Cell_handle> pore_cell;          // per pore, its cell
 };
 }  // namespace detail
 
@@ -224,7 +228,9 @@ struct PoreGeom {
   std::array<double, 4> wall_area{};
 };
 
-PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context& ctx) {
+// sizes = false: region, centre, faces and wall areas only (no solid angles or body radius;
+// the fields computed are bit-identical to a full call's).
+PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context& ctx, bool sizes) {
   PoreGeom g;
   const auto& P = *ctx.pos;
   const auto& R = *ctx.rad;
@@ -245,13 +251,14 @@ PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context&
   std::array<Plane, 4> pl{};
   for (int i = 0; i < n_real; ++i) { sc[i] = P[ids[real[i]]]; sr[i] = R[ids[real[i]]]; }
   for (int j = 0; j < n_face; ++j) pl[j] = wall_of(face[j]).plane();
-  g.radius = pore_detail::inscribed_sphere(sc.data(), sr.data(), n_real, pl.data(), nullptr);
+  if (sizes) g.radius = pore_detail::inscribed_sphere(sc.data(), sr.data(), n_real, pl.data(), nullptr);
 
   if (n_face == 0) {
     // Tetrahedron
     const Vec3 &a = sc[0], &b = sc[1], &c = sc[2], &d = sc[3];
     g.region = std::abs((b - a).dot((c - a).cross(d - a))) / 6.0;
     g.centre = 0.25 * (a + b + c + d);
+    if (!sizes) return g;
     for (int i = 0; i < 4; ++i) {
       const Vec3& o = sc[i];
       g.omega[real[i]] = pore_geometry::solid_angle(sc[(i + 1) % 4] - o, sc[(i + 2) % 4] - o, sc[(i + 3) % 4] - o);
@@ -264,6 +271,7 @@ PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context&
     g.region = a_proj * (w.height(a) + w.height(b) + w.height(c)) / 3.0;
     g.centre = (a + b + c + w.project(a) + w.project(b) + w.project(c)) / 6.0;
     g.wall_area[face[0]] = a_proj;
+    if (!sizes) return g;
     const Vec3 out = w.outward();
     for (int i = 0; i < 3; ++i) {
       const Vec3& o = sc[i];
@@ -282,6 +290,7 @@ PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context&
                 w2.project(w1.project(a)) + w2.project(w1.project(b))) / 8.0;
     g.wall_area[face[0]] = len * 0.5 * (h2a + h2b);
     g.wall_area[face[1]] = len * 0.5 * (h1a + h1b);
+    if (!sizes) return g;
     g.omega[real[0]] = pore_geometry::solid_angle(b - a, w1.outward(), w2.outward());
     g.omega[real[1]] = pore_geometry::solid_angle(a - b, w1.outward(), w2.outward());
   } else {
@@ -296,6 +305,7 @@ PoreGeom pore_geometry_of(const std::array<std::int32_t, 4>& ids, const Context&
     g.wall_area[face[0]] = h2 * h3;
     g.wall_area[face[1]] = h1 * h3;
     g.wall_area[face[2]] = h1 * h2;
+    if (!sizes) return g;
     g.omega[real[0]] = 0.5 * kPi;
   }
   for (int i = 0; i < n_real; ++i) g.solid += sr[i] * sr[i] * sr[i] * g.omega[real[i]] / 3.0;
@@ -399,7 +409,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
 
   // Classify cells into pores (iteration order of CGAL: deterministic for a given input)
-  std::vector<RT::Cell_handle> pore_cell;
+  auto& pore_cell = tri->pore_cell;
   for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) c->info() = -1;
   for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c) {
     std::array<std::int32_t, 4> ids{};
@@ -418,22 +428,24 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   net.pore_centre.assign(n_pores, Vec3::Zero());
   net.pore_faces.assign(n_pores, 0);
   net.pore_wall_area.assign(n_pores, {0.0, 0.0, 0.0, 0.0});
-  std::vector<std::array<double, 4>> omega(n_pores);
+  const bool sizes = settings.compute_pore_sizes;
+  net.has_pore_sizes = sizes;
+  std::vector<std::array<double, 4>> omega(sizes ? n_pores : 0);
   const bool par = settings.parallel_geometry;
 #pragma omp parallel for schedule(static) if (par)
   for (std::int32_t p = 0; p < n_pores; ++p) {
-    const PoreGeom g = pore_geometry_of(net.pore_vertex[p], ctx);
+    const PoreGeom g = pore_geometry_of(net.pore_vertex[p], ctx, sizes);
     net.pore_volume[p] = g.region - g.solid;
     net.pore_radius[p] = g.radius;
     net.pore_centre[p] = g.centre;
     net.pore_faces[p] = g.faces;
     net.pore_wall_area[p] = g.wall_area;
-    omega[p] = g.omega;
+    if (sizes) omega[p] = g.omega;
   }
 
   // Wall caps: a sphere crossing a wall lost the cap beyond it; its r³Ω/3 sectors counted it,
   // so give each cell touching (sphere, wall) back its solid-angle share of the cap
-  {
+  if (sizes) {
     std::vector<double> omega_sum(static_cast<std::size_t>(n) * 6, 0.0);
     auto crosses = [&](std::int32_t i, int f) { return ctx.wall[f].height(positions[i]) < radii[i]; };
     for (std::int32_t p = 0; p < n_pores; ++p) {
@@ -460,7 +472,12 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
     }
   }
   // Overlaps are not corrected (as in YADE); never let a volume go negative
-  for (auto& v : net.pore_volume) v = std::max(0.0, v);
+  if (sizes) {
+    for (auto& v : net.pore_volume) v = std::max(0.0, v);
+  } else {
+    std::fill(net.pore_volume.begin(), net.pore_volume.end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(net.pore_radius.begin(), net.pore_radius.end(), std::numeric_limits<double>::quiet_NaN());
+  }
 
 
   net.timings.pore_geometry = seconds_since(t_stage);
@@ -590,18 +607,72 @@ std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
 }
 
 namespace detail {
-// Batch point location. Each walk starts from a cell of `hint_particle[i]` in this
-// triangulation when given (a vertex of the new pore: a few steps away), else from CGAL's
-// default start. Walks only read the triangulation and each start depends on i alone, so
-// they may run in parallel and the result does not depend on the thread count. Only large
-// batches do: ~0.2 us per walk, and on a loaded machine a short parallel region costs more
-// in waiting for a descheduled thread than it saves (measured: 2.7x slower at 5.7e3 pores).
-std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::vector<Vec3>& points,
-                                       const std::vector<std::int32_t>& hint_particle) {
+namespace {
+// Open-addressing table: pore of `net` by its (sorted) vertex set. Its arrays are kept
+// per thread between calls (a transfer follows every forces-only rebuild: fresh
+// half-megabyte arrays each time cost page faults).
+class PoreByVertices {
+ public:
+  explicit PoreByVertices(const PoreNetwork& net) : key_(buffers().key), pore_(buffers().pore) {
+    std::size_t cap = 16;
+    while (cap < 2 * net.pore_vertex.size()) cap *= 2;
+    mask_ = cap - 1;
+    key_.resize(cap);
+    pore_.assign(cap, -1);
+    for (std::int32_t p = 0; p < static_cast<std::int32_t>(net.pore_vertex.size()); ++p) {
+      const auto k = sorted(net.pore_vertex[static_cast<std::size_t>(p)]);
+      std::size_t s = slot(k);
+      while (pore_[s] >= 0) s = (s + 1) & mask_;  // vertex sets of pores are distinct
+      key_[s] = k;
+      pore_[s] = p;
+    }
+  }
+  std::int32_t find(const std::array<std::int32_t, 4>& ids) const {
+    const auto k = sorted(ids);
+    for (std::size_t s = slot(k);; s = (s + 1) & mask_) {
+      if (pore_[s] < 0) return -1;
+      if (key_[s] == k) return pore_[s];
+    }
+  }
+
+ private:
+  static std::array<std::int32_t, 4> sorted(std::array<std::int32_t, 4> a) {
+    auto cswap = [&](int i, int j) { if (a[j] < a[i]) std::swap(a[i], a[j]); };
+    cswap(0, 1); cswap(2, 3); cswap(0, 2); cswap(1, 3); cswap(1, 2);
+    return a;
+  }
+  std::size_t slot(const std::array<std::int32_t, 4>& k) const {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (const std::int32_t v : k) h = (h ^ static_cast<std::uint32_t>(v)) * 0xBF58476D1CE4E5B9ull;
+    return static_cast<std::size_t>(h ^ (h >> 31)) & mask_;
+  }
+  struct Buffers {
+    std::vector<std::array<std::int32_t, 4>> key;
+    std::vector<std::int32_t> pore;
+  };
+  static Buffers& buffers() {
+    thread_local Buffers b;
+    return b;
+  }
+  std::size_t mask_ = 0;
+  std::vector<std::array<std::int32_t, 4>>& key_;
+  std::vector<std::int32_t>& pore_;
+};
+}  // namespace
+
+// Batch point location. Walks only read the triangulation and each start depends on i
+// alone, so they may run in parallel and the result does not depend on the thread count.
+// Only large batches do: ~0.2 us per walk, and on a loaded machine a short parallel region
+// costs more in waiting for a descheduled thread than it saves (measured: 2.7x slower at
+// 5.7e3 pores).
+std::vector<std::int32_t> locate_pore_centres(const PoreNetwork& network, const PoreNetwork& new_net) {
+  const std::vector<Vec3>& points = new_net.pore_centre;
   std::vector<std::int32_t> out(points.size(), -1);
   if (!network.triangulation) return out;
   const RT& rt = network.triangulation->rt;
   const auto& pv = network.triangulation->particle_vertex;
+  const auto& pc = network.triangulation->pore_cell;
+  const PoreByVertices old_pore(network);
   const auto n = static_cast<std::int64_t>(points.size());
 #pragma omp parallel for schedule(dynamic, 4096) if (n > 100000)
   for (std::int64_t k = 0; k < n; ++k) {
@@ -610,10 +681,17 @@ std::vector<std::int32_t> locate_pores(const PoreNetwork& network, const std::ve
     bool in_box = true;
     for (int a = 0; a < 3; ++a) in_box &= p[a] >= network.box_lo[a] && p[a] <= network.box_hi[a];
     if (!in_box) continue;
+    const auto& ids = new_net.pore_vertex[i];
     RT::Cell_handle hint;
-    if (i < hint_particle.size()) {
-      const std::int32_t h = hint_particle[i];
-      if (h >= 0 && static_cast<std::size_t>(h) < pv.size() && pv[h] != RT::Vertex_handle()) hint = pv[h]->cell();
+    const std::int32_t o = old_pore.find(ids);
+    if (o >= 0 && static_cast<std::size_t>(o) < pc.size()) {
+      hint = pc[static_cast<std::size_t>(o)];
+    } else {
+      for (const auto v : ids)
+        if (!is_face_vertex(v) && static_cast<std::size_t>(v) < pv.size() && pv[v] != RT::Vertex_handle()) {
+          hint = pv[v]->cell();
+          break;
+        }
     }
     const auto c = rt.locate(WPoint(BPoint(p.x(), p.y(), p.z()), 0.0), hint);
     out[i] = rt.is_infinite(c) ? -1 : c->info();

@@ -92,6 +92,27 @@ TEST(PhaseTransfer, SmallParticleMotionKeepsTheSaturationAndTheReservoirs) {
   }
 }
 
+// The transfer's batch location (walks from the old pore with the same four vertices where
+// there is one, else from a vertex) finds the same old pore as a walk from CGAL's default
+// start, for moves up to the rebuild trigger (0.1 R) and beyond, where few pores survive.
+TEST(PhaseTransfer, EveryNewPoreTakesThePhaseOfTheOldPoreHoldingItsCentre) {
+  const auto d = drained_to(1500.0);
+  const auto& pk = packing();
+  for (const double fraction : {0.0, 0.01, 0.1, 0.5}) {
+    const auto moved = jittered(fraction, 21);
+    const auto net2 = build_pore_network(moved, pk.radius, pk.box_lo, pk.box_hi);
+    const auto phase = transfer_phases(d.net, d.state, net2);
+    ASSERT_EQ(phase.size(), static_cast<std::size_t>(net2.n_pores()));
+    std::int64_t air = 0;
+    for (std::int32_t p = 0; p < net2.n_pores(); ++p) {
+      const auto o = locate_pore(d.net, net2.pore_centre[p]);
+      EXPECT_EQ(phase[p], o >= 0 ? d.state.phase[o] : static_cast<std::uint8_t>(kWater)) << "move " << fraction << " R, pore " << p;
+      air += phase[p] == kAir;
+    }
+    EXPECT_GT(air, 0) << "move " << fraction << " R";
+  }
+}
+
 // A rebuild for the fluid forces only (no throat radii, as during an equilibration) carries
 // the same phases and gives the same forces as a full rebuild; invasion refuses it.
 TEST(PhaseTransfer, ForcesOnlyRebuildGivesTheFullRebuildsPhasesAndForcesButCannotBeInvaded) {

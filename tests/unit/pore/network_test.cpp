@@ -6,6 +6,7 @@
 
 #include "../../support/random_packing.hpp"
 #include "drilos/base/error.hpp"
+#include "drilos/core/drainage.hpp"
 #include "drilos/core/pore_network.hpp"
 
 using namespace drilos::core;
@@ -265,4 +266,54 @@ TEST(ThroatRadiusClasses, FollowThePaperBounds) {
   EXPECT_EQ(c.count, expected);
   EXPECT_EQ(c.total, 8);
   EXPECT_DOUBLE_EQ(c.fraction[0] + c.fraction[1] + c.fraction[2] + c.fraction[3], 1.0);
+}
+
+// Forces-only networks without pore sizes: every force input bit-identical to a full build,
+// volumes and body radii NaN, and invasion and saturation refuse them.
+TEST(PoreNetwork, BuildWithoutPoreSizesKeepsEveryForceInputAndRefusesInvasion) {
+  const auto& pk = packing();
+  PoreNetworkSettings lean;
+  lean.compute_throat_radii = false;
+  lean.compute_pore_sizes = false;
+  PoreNetworkSettings radii_only;
+  radii_only.compute_throat_radii = false;
+  const auto a = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi, lean);
+  const auto b = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi, radii_only);
+  EXPECT_FALSE(a.has_pore_sizes);
+  EXPECT_TRUE(b.has_pore_sizes);
+  ASSERT_EQ(a.n_pores(), b.n_pores());
+  EXPECT_EQ(a.pore_centre, b.pore_centre);
+  EXPECT_EQ(a.pore_faces, b.pore_faces);
+  EXPECT_EQ(a.pore_wall_area, b.pore_wall_area);
+  EXPECT_EQ(a.throat_normal, b.throat_normal);
+  EXPECT_EQ(a.throat_area, b.throat_area);
+  EXPECT_EQ(a.throat_length, b.throat_length);
+  EXPECT_EQ(a.throat_meniscus_area, b.throat_meniscus_area);
+  for (std::int32_t p = 0; p < a.n_pores(); ++p) {
+    EXPECT_TRUE(std::isnan(a.pore_volume[p]));
+    EXPECT_TRUE(std::isnan(a.pore_radius[p]));
+    for (int v = 0; v < 4; ++v) EXPECT_EQ(a.pore_force_factor[p][v], b.pore_force_factor[p][v]);
+  }
+  const DrainageSettings s;
+  auto st = saturated_state(b, s);
+  const auto st_a = transfer_state(b, st, a, s);
+  std::vector<Vec3> fa, fb;
+  fluid_forces(a, st_a, fa);
+  fluid_forces(b, transfer_state(b, st, b, s), fb);
+  EXPECT_EQ(fa, fb);
+  PoreNetwork c = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
+  c.has_pore_sizes = false;
+  auto st_c = saturated_state(c, s);
+  try {
+    invade(c, st_c, 2000.0, s);
+    ADD_FAILURE() << "invade accepted a network without pore sizes";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("compute_pore_sizes"), std::string::npos) << e.what();
+  }
+  try {
+    saturation(c, st_c, s);
+    ADD_FAILURE() << "saturation accepted a network without pore volumes";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("compute_pore_sizes"), std::string::npos) << e.what();
+  }
 }

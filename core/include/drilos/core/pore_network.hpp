@@ -70,6 +70,12 @@ struct PoreNetworkSettings {
   // for the fluid forces alone (e.g. during a mechanical equilibration) may skip them; its
   // radii are then NaN, has_throat_radii is false and invade() refuses it.
   bool compute_throat_radii = true;
+  // Pore volumes and inscribed body radii (pore_volume, pore_radius): only invasion,
+  // saturation and the observables read them, so a forces-only rebuild may skip them too
+  // (the solid angles, the inscribed spheres and the wall caps). Without them both are NaN,
+  // has_pore_sizes is false and invade() and saturation() refuse the network; everything
+  // else is bit-identical to a full build.
+  bool compute_pore_sizes = true;
   // OpenMP over pores/throats for the geometry (results do not depend on the thread count).
   bool parallel_geometry = true;
 };
@@ -90,6 +96,7 @@ struct PoreNetwork {
   std::vector<double> pore_radius;   // [m] inscribed sphere tangent to the 4 spheres/walls (0 if none)
   std::vector<Vec3> pore_centre;     // [m] a point inside the pore region (its vertex centroid)
   std::vector<std::uint8_t> pore_faces;  // bitmask of box faces the pore touches (face_bit)
+  bool has_pore_sizes = true;        // false: built with compute_pore_sizes = false (NaN volumes, radii)
 
   // Throats (n_throats each): facets shared by two pores.
   std::vector<std::array<std::int32_t, 2>> throat_pores;   // the two pores
