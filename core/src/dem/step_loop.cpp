@@ -238,8 +238,10 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
   while (done < n) {
     update_neighbours(model, s, rebuild);
     const Kernel K = make_kernel(model, s);
-    const PlanInputs inputs = plan_inputs(K);
-    std::vector<Range> plan = plan_ranges(K, inputs, nt_max, s.thread_speed);
+    // (one thread: the whole range, without the pass over the contacts that a cut needs)
+    const PlanInputs inputs = nt_max > 1 ? plan_inputs(K) : PlanInputs{};
+    std::vector<Range> plan =
+        nt_max > 1 ? plan_ranges(K, inputs, nt_max, s.thread_speed) : std::vector<Range>{Range{0, 0, K.nb, K.nb}};
     const int nt = static_cast<int>(plan.size());
     const std::int64_t todo = n - done;
     std::int64_t taken = 0;
