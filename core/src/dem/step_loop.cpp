@@ -161,13 +161,16 @@ PlanInputs plan_inputs(const Kernel& K) {
   return in;
 }
 
+// One thread's plan: every block, no boundary.
+std::vector<Range> whole(const Kernel& K) { return {Range{0, 0, K.nb, K.nb}}; }
+
 // The plan for at most nt threads (fewer when there are fewer blocks).
 std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, const std::vector<double>& speed) {
   for (; nt > 1; --nt) {
     std::vector<Range> plan = try_plan(K, in.reach, in.cum, nt, speed);
     if (!plan.empty()) return plan;
   }
-  return {Range{0, 0, K.nb, K.nb}};
+  return whole(K);
 }
 
 // Steps between two re-balancings of the ranges by the threads' measured speeds
@@ -240,8 +243,7 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
     const Kernel K = make_kernel(model, s);
     // (one thread: the whole range, without the pass over the contacts that a cut needs)
     const PlanInputs inputs = nt_max > 1 ? plan_inputs(K) : PlanInputs{};
-    std::vector<Range> plan =
-        nt_max > 1 ? plan_ranges(K, inputs, nt_max, s.thread_speed) : std::vector<Range>{Range{0, 0, K.nb, K.nb}};
+    std::vector<Range> plan = nt_max > 1 ? plan_ranges(K, inputs, nt_max, s.thread_speed) : whole(K);
     const int nt = static_cast<int>(plan.size());
     const std::int64_t todo = n - done;
     std::int64_t taken = 0;
@@ -260,7 +262,7 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
       const int r = omp_get_thread_num();
       // A team smaller than asked for (nested or limited OpenMP): thread 0 runs it all
       const bool full = omp_get_num_threads() == nt;
-      if (!full && r == 0) plan = {Range{0, 0, K.nb, K.nb}};
+      if (!full && r == 0) plan = whole(K);
       if (full || r == 0) {
         const int team = full ? nt : 1;
         Barrier solo(1);
@@ -271,7 +273,8 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
         bar.wait(passed);
         for (std::int64_t t = 0; t < todo; ++t) {
           const int step_mark = static_cast<int>(t + 1);
-          const Clock::time_point t0 = Clock::now();
+          const bool timed = team > 1;  // the busy time of each thread sizes the cuts
+          const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
           Clock::duration waited{};
           if (r == 0) {
             if (t > 0) finish_step(model, s, K);
@@ -306,7 +309,7 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
             P.bad = P.bad || part[kSlotBadForce] >= 0.0 || part[kSlotBadMotion] >= 0.0;
             P.breaks = P.breaks || part[kSlotBreaks] > 0.0;
           }
-          if (team > 1)
+          if (timed)
             busy_s[static_cast<std::size_t>(r)] += std::chrono::duration<double>(Clock::now() - t0 - waited).count();
           bar.wait(passed);
           // The step's verdict, the same on every thread
