@@ -53,6 +53,7 @@ int run(int argc, char** argv) {
       tolerance, max_force_ratio, fluid_update;
   std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
   std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain, wall_throat;
+  bool textural = false;
   bool rigid = false, resume = false, no_bridges = false, no_trapping = false, no_retri = false, no_perm = false,
        no_tort = false, no_section = false, quiet = false;
   app.add_option("packing", packing_path, "packing.h5 or text packing 'x y z r [material [aggregate]]' [m]")
@@ -96,6 +97,9 @@ int run(int argc, char** argv) {
   app.add_flag("--resume", resume, "continue an interrupted run from <out>/checkpoint.h5");
   app.add_flag("--no-bridges", no_bridges, "no pendular bridges");
   app.add_flag("--no-trapping", no_trapping, "both phases stay connected to their reservoirs (water through films): nothing is trapped");
+  CLI::Option* textural_flag = app.add_flag("--textural-pores,!--no-textural-pores", textural,
+               "pores inside one aggregate (or the coating) take the invasion radii of the real primaries "
+               "(docs/physics.md § 4; preset key [drainage] textural_pores)");
   app.add_flag("--no-retriangulate", no_retri, "keep the initial pore network (YADE-like)");
   app.add_flag("--no-permeability", no_perm, "skip the permeability observable");
   app.add_flag("--no-tortuosity", no_tort, "skip the tortuosity observable");
@@ -207,6 +211,7 @@ int run(int argc, char** argv) {
   if (rigid) s.rigid = true;
   if (no_bridges) s.bridges = false;
   if (no_trapping) s.drainage.trapping = false;
+  if (textural_flag->count() > 0) s.textural.enabled = textural;
   if (no_retri) s.retriangulate = false;
   if (no_perm) s.permeability = false;
   if (no_tort) s.tortuosity = false;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 #include <string>
 
 #include "drilos/base/error.hpp"
@@ -149,6 +150,10 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.drainage.boundary_pores_in_saturation =
       d.get<bool>("boundary_pores_in_saturation", s.drainage.boundary_pores_in_saturation);
   s.drainage.trapping = d.get<bool>("trapping", s.drainage.trapping);
+  s.textural.enabled = d.get<bool>("textural_pores", s.textural.enabled);
+  s.textural.coarse_diameter_m = get_positive(d, "textural_coarse_diameter", s.textural.coarse_diameter_m);
+  s.textural.fine_diameter_m = get_positive(d, "textural_fine_diameter", s.textural.fine_diameter_m);
+  s.textural.coating_diameter_m = get_positive(d, "textural_coating_diameter", s.textural.coating_diameter_m);
   s.equilibrium_tolerance = d.get("equilibrium_tolerance", s.equilibrium_tolerance);
   if (!(s.equilibrium_tolerance >= 0.0))
     d.fail("equilibrium_tolerance", fmt(s.equilibrium_tolerance), "a number ≥ 0");
@@ -247,6 +252,10 @@ void validate(const SimulationSettings& s) {
   }
   if (s.wall_throat_radius != WallThroatRadius::ms_p && s.wall_throat_radius != WallThroatRadius::inscribed)
     bad("wall_throat_radius", std::to_string(static_cast<int>(s.wall_throat_radius)), "ms_p or inscribed");
+  for (const auto& [key, d] : {std::pair{"textural_coarse_diameter", s.textural.coarse_diameter_m},
+                               std::pair{"textural_fine_diameter", s.textural.fine_diameter_m},
+                               std::pair{"textural_coating_diameter", s.textural.coating_diameter_m}})
+    if (!(d > 0.0) || !std::isfinite(d)) bad(key, fmt(d), "a primary diameter > 0 m");
   if (s.laser_points < 1) bad("laser_points", std::to_string(s.laser_points), "≥ 1");
   if (s.laser_lines < 1) bad("laser_lines", std::to_string(s.laser_lines), "≥ 1");
   if (s.surface_grid < 1) bad("surface_grid", std::to_string(s.surface_grid), "≥ 1");
@@ -282,6 +291,10 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "surface_fraction = " << fmt(s.surface_fraction) << "\n";
   o << "boundary_pores_in_saturation = " << (s.drainage.boundary_pores_in_saturation ? "true" : "false") << "\n";
   o << "trapping = " << (s.drainage.trapping ? "true" : "false") << "\n";
+  o << "textural_pores = " << (s.textural.enabled ? "true" : "false") << "\n";
+  o << "textural_coarse_diameter = " << fmt(s.textural.coarse_diameter_m) << "\n";
+  o << "textural_fine_diameter = " << fmt(s.textural.fine_diameter_m) << "\n";
+  o << "textural_coating_diameter = " << fmt(s.textural.coating_diameter_m) << "\n";
   o << "equilibrium_tolerance = " << fmt(s.equilibrium_tolerance) << "\n";
   o << "equilibrium_check_interval = " << s.equilibrium_check_interval << "\n";
   o << "equilibrium_max_steps = " << s.equilibrium_max_steps << "\n";

@@ -139,6 +139,36 @@ TEST_F(RigidDrainage, IsDeterministic) {
   expect_same_records(again.steps, result_->steps);
 }
 
+// Textural pores in a run: the run scales the network it drains (the step-by-step
+// saturation is the invasion of the textural network built here from the same fixed
+// positions), and with primaries five times finer than the lattice's spheres the blocks
+// (aggregates) keep much of their water where the resolved lattice drains almost fully.
+TEST(TexturalPores, ARigidDrainageInvadesTheTexturalNetworkAndKeepsTheAggregatesWetter) {
+  const Packing p = small_packing();
+  SimulationSettings s;
+  s.rigid = true;
+  s.section = false;
+  s.permeability = false;
+  s.tortuosity = false;
+  s.drainage.pc_steps = DrainageSettings::default_pc_steps(1000.0, 12000.0, 1000.0);
+  const RunResult resolved = run_drainage(p, s);
+  s.textural.enabled = true;
+  s.textural.coarse_diameter_m = 0.2 * 2.0 * 0.88e-4;  // ≤ 0.2 × the smallest lattice diameter
+  const RunResult textural = run_drainage(p, s);
+  PoreNetwork net = build_pore_network(p.position, p.radius, p.box_lo, p.box_hi);
+  const TexturalCount n = apply_textural_pores(net, textural_groups(p, s.textural));
+  EXPECT_GT(n.throats, net.n_throats() / 4);  // 8 blocks of a lattice: most throats lie inside one
+  DrainageState st = saturated_state(net, s.drainage);
+  ASSERT_EQ(textural.steps.size(), s.drainage.pc_steps.size());
+  for (std::size_t k = 0; k < s.drainage.pc_steps.size(); ++k) {
+    invade(net, st, s.drainage.pc_steps[k], s.drainage);
+    EXPECT_DOUBLE_EQ(textural.steps[k].saturation, saturation(net, st, s.drainage)) << "step " << k;
+  }
+  const double sw_resolved = resolved.steps.back().saturation, sw = textural.steps.back().saturation;
+  EXPECT_LT(sw_resolved, 0.1);  // 12 kPa drains the resolved lattice
+  EXPECT_GT(sw, 0.2);           // ... and not the blocks' textural pores
+}
+
 // No air–water interface exists before the first invasion: the first step with drained
 // pores is the first with a positive meniscus-driven net force or bridges.
 // The wall-throat setting reaches the run's networks: YADE's inscribed radius on the box-face

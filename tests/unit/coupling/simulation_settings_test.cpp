@@ -138,6 +138,19 @@ TEST(SimulationSettings, WallThroatRadiusDefaultsToMspAndReadsInscribed) {
   }
 }
 
+TEST(SimulationSettings, TexturalPoresDefaultOffWithThePapersPrimariesAndRejectBadDiameters) {
+  const SimulationSettings s = parse("");
+  EXPECT_FALSE(s.textural.enabled);
+  EXPECT_DOUBLE_EQ(s.textural.coarse_diameter_m, 5.2e-5);
+  EXPECT_DOUBLE_EQ(s.textural.fine_diameter_m, 3.0e-5);
+  EXPECT_DOUBLE_EQ(s.textural.coating_diameter_m, 1.5e-5);
+  const SimulationSettings on = parse("[drainage]\ntextural_pores = true\ntextural_coarse_diameter = 4e-5\n");
+  EXPECT_TRUE(on.textural.enabled);
+  EXPECT_DOUBLE_EQ(on.textural.coarse_diameter_m, 4e-5);
+  const std::string e = error_of("[drainage]\ntextural_fine_diameter = -1e-5\n");
+  EXPECT_NE(e.find("textural_fine_diameter"), std::string::npos) << e;
+}
+
 TEST(SimulationSettings, TomlTextRoundTrips) {
   SimulationSettings s;
   s.drainage.pc_steps = {10.0, 20.5, 40.0};
@@ -150,12 +163,16 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   s.materials[0].cohesion_Pa = 400.0;
   s.frames = {1, 2};
   s.wall_throat_radius = drilos::core::WallThroatRadius::inscribed;
+  s.textural.enabled = true;
+  s.textural.fine_diameter_m = 2.5e-5;
   const std::string text = drilos::core::settings_toml(s);
   const SimulationSettings back = parse(text);
   EXPECT_EQ(drilos::core::settings_toml(back), text);
   EXPECT_EQ(back.drainage.pc_steps, s.drainage.pc_steps);
   EXPECT_EQ(back.equilibrium_max_steps, 1234);
   EXPECT_EQ(back.wall_throat_radius, drilos::core::WallThroatRadius::inscribed);
+  EXPECT_TRUE(back.textural.enabled);
+  EXPECT_DOUBLE_EQ(back.textural.fine_diameter_m, 2.5e-5);
   ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
   EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
 }

@@ -114,6 +114,42 @@ std::vector<std::uint8_t> transfer_phases(const PoreNetwork& old_net, const Drai
 DrainageState transfer_state(const PoreNetwork& old_net, const DrainageState& old_state,
                              const PoreNetwork& new_net, const DrainageSettings& settings);
 
+// Sub-resolution ("textural") pores inside the aggregates and the coating
+// (docs/physics.md § 4, textural pores). A packing resolves each aggregate with a few dozen primaries, far
+// coarser than the soil's: the throats between them are tens of µm where a real aggregate's
+// (or a coating's) pores are µm and below and stay saturated over the experiment's suction
+// range (the soil's textural, or plasma, porosity). With the model enabled, every throat
+// whose three vertices are primaries of one aggregate (or all three coating grains) and
+// every pore whose four vertices are, take the invasion radii of a geometrically similar
+// packing of the real primaries: entry radius and body radius times d_textural / d_primary
+// (the ratio capped at 1; scaling all lengths of a sphere packing scales its MS-P and
+// inscribed radii alike). Only the invasion criteria change: geometry, forces and the throat
+// observables keep the resolved sizes.
+struct TexturalPores {
+  bool enabled = false;
+  // Diameters of the real primaries [m]; defaults: the paper's stated 0.052 mm (1 mm
+  // aggregates), 0.030 mm (0.4 mm aggregates), 0.015 mm (coating).
+  double coarse_diameter_m = 5.2e-5;
+  double fine_diameter_m = 3.0e-5;
+  double coating_diameter_m = 1.5e-5;
+};
+// Per particle: textural group (aggregate id, one group for all coating grains, -1 for
+// loose grains) and radius ratio d_textural / d_particle, capped at 1.
+struct TexturalGroups {
+  std::vector<std::int32_t> group;
+  std::vector<double> scale;
+  bool empty() const { return group.empty(); }
+};
+// Empty when disabled. Throws drilos::Error on a diameter ≤ 0 or an aggregate class other
+// than 0 / 1 (naming the aggregate).
+TexturalGroups textural_groups(const Packing& packing, const TexturalPores& settings);
+struct TexturalCount {
+  std::int64_t pores = 0, throats = 0;  // scaled elements
+};
+// Scales throat_entry_radius and pore_radius of the elements inside one group (see
+// TexturalPores) in place; the network must have its throat radii and pore sizes.
+TexturalCount apply_textural_pores(PoreNetwork& network, const TexturalGroups& groups);
+
 // Pore pressures of the state [Pa]: air 0, water −pc, trapped water −trap_pc.
 void pore_pressures(const DrainageState& state, std::vector<double>& pressure_out);
 

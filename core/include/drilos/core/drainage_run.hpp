@@ -95,6 +95,10 @@ struct SimulationSettings {
   // Pendular bridges at contacts whose surrounding pores have all drained (docs/physics.md §5.3)
   bool bridges = true;
   BridgeLaw bridge_law = BridgeLaw::laplace_young;
+  // Sub-resolution pores inside the aggregates and the coating (drainage.hpp TexturalPores):
+  // TOML [drainage] textural_pores, textural_coarse_diameter, textural_fine_diameter,
+  // textural_coating_diameter [m].
+  TexturalPores textural;
   // Micro parameters, index = material id (kMatrix, kCoating); DEM numerics
   std::vector<MaterialParams> materials = {MaterialParams{}, MaterialParams{}};
   DemSettings dem = coupled_dem_settings();
