@@ -108,6 +108,7 @@ void write_report(const std::filesystem::path& dir, const ReportOptions& opt, st
     md << "Sweep: " << records.size() << " simulations, " << n_ok << " usable, " << records.size() - n_ok
        << " failed (excluded from training).\n";
     if (!fails.str().empty()) md << "\n" << fails.str();
+    evidence::model(md, sdir / "resim" / "run.h5");
     evidence::range_finding(md, sdir / "ranges" / "ranges.toml");
     const std::array<bool, 3> in_sweep = evidence::response(md, records, emp, train.input_names);
     // Calibrated micro parameters

@@ -13,6 +13,7 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/base/toml_config.hpp"
+#include "drilos/core/drainage_run.hpp"
 #include "text_out.hpp"
 
 namespace drilos::pipeline::evidence {
@@ -76,6 +77,32 @@ void render(std::ostream& md, const std::filesystem::path& dir, const std::strin
   const std::string cmd = "cd '" + dir.string() + "' && '" + gnuplot.string() + "' '" + script + "'";
   if (std::system(cmd.c_str()) == 0) md << "\n![" << caption << "](figures/" << png << ")\n";
   else md << "\n(gnuplot failed on figures/" << script << ")\n";
+}
+
+void model(std::ostream& md, const std::filesystem::path& run_h5) {
+  if (!std::filesystem::exists(run_h5)) return;
+  const std::string text = h5::File::open(run_h5).attr_string("/", "settings_toml");
+  auto doc = ConfigFile::parse(text, run_h5.string() + ": settings_toml");
+  core::SimulationSettings s;
+  core::read_simulation_settings(doc, s);
+  static const char* const kFace[6] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
+  const auto faces = [](std::uint8_t mask) {
+    std::string out;
+    for (int f = 0; f < 6; ++f)
+      if (mask & core::face_bit(f)) out += (out.empty() ? "" : ", ") + std::string(kFace[f]);
+    return out;
+  };
+  const core::TexturalPores& t = s.textural;
+  md << "\nModel (the re-simulation's settings): air at " << faces(s.drainage.air_faces) << ", water at "
+     << faces(s.drainage.water_faces) << "; sides " << core::lateral_name(s.lateral) << "; strain from the "
+     << (s.strain == core::StrainObservable::kSurface ? "whole top surface" : "laser lines") << "; trapping "
+     << (s.drainage.trapping ? "on" : "off") << "; textural pores "
+     << (t.enabled ? "on (real primaries " + sig(t.coarse_diameter_m * 1e3, 3) + " / " + sig(t.fine_diameter_m * 1e3, 3) +
+                         " / " + sig(t.coating_diameter_m * 1e3, 3) +
+                         " mm in the coarse and fine aggregates and the coating, docs/physics.md § 4)"
+                   : std::string("off (the resolved pores inside the aggregates drain)"))
+     << "; pendular bridges " << (s.bridges ? "on" : "off") << "; at most " << s.equilibrium_max_steps
+     << " DEM steps per pressure step.\n";
 }
 
 void range_finding(std::ostream& md, const std::filesystem::path& path) {

@@ -22,6 +22,11 @@ namespace drilos::pipeline::evidence {
 void render(std::ostream& md, const std::filesystem::path& dir, const std::string& script, const std::string& png,
             const std::string& caption, const std::filesystem::path& gnuplot);
 
+// The drainage model the stage's simulations ran (from the re-simulation's run.h5 settings):
+// reservoir faces, side boundary, strain observable, trapping, textural pores with their
+// primaries, bridges, the DEM step cap per pressure step. Nothing when the file is absent.
+void model(std::ostream& md, const std::filesystem::path& run_h5);
+
 // A stage's ranges.toml (<stage>/ranges/ranges.toml) as a short section; nothing when the
 // file does not exist (no range finding).
 void range_finding(std::ostream& md, const std::filesystem::path& ranges_toml);

@@ -7,6 +7,8 @@
 
 #include "../../../pipeline/src/report_evidence.hpp"
 #include "drilos/base/error.hpp"
+#include "drilos/base/h5.hpp"
+#include "drilos/core/drainage_run.hpp"
 
 namespace pl = drilos::pipeline;
 
@@ -143,4 +145,34 @@ TEST(ReportEvidence, FigTenTabulatesSectionAreaAndTortuosityOfEachStageAndLeaves
   pl::evidence::pore_structure(none, dir / "fig2", {"coated"}, {dir / "c.csv"}, {});
   EXPECT_TRUE(none.str().empty());
   std::filesystem::remove_all(dir);
+}
+
+TEST(ReportEvidence, TheModelLineSaysWhichDrainageModelTheSimulationsRan) {
+  const auto dir = fresh_dir("model");
+  const auto run_h5 = dir / "run.h5";
+  const auto line_for = [&](const drilos::core::SimulationSettings& s) {
+    {
+      auto f = drilos::h5::File::create(run_h5);
+      f.set_attr("/", "settings_toml", drilos::core::settings_toml(s));
+    }
+    std::ostringstream md;
+    pl::evidence::model(md, run_h5);
+    return md.str();
+  };
+  drilos::core::SimulationSettings s;
+  s.lateral = drilos::core::LateralBoundary::kMembrane;
+  s.equilibrium_max_steps = 5000;
+  const std::string off = line_for(s);
+  EXPECT_NE(off.find("textural pores off"), std::string::npos) << off;
+  EXPECT_NE(off.find("sides membrane"), std::string::npos) << off;
+  EXPECT_NE(off.find("at most 5000 DEM steps"), std::string::npos) << off;
+  s.textural.enabled = true;
+  s.textural.fine_diameter_m = 2.5e-5;
+  s.drainage.trapping = false;
+  const std::string on = line_for(s);
+  EXPECT_NE(on.find("textural pores on (real primaries 0.052 / 0.025 / 0.015 mm"), std::string::npos) << on;
+  EXPECT_NE(on.find("trapping off"), std::string::npos) << on;
+  std::ostringstream none;
+  pl::evidence::model(none, dir / "absent.h5");
+  EXPECT_TRUE(none.str().empty());
 }
