@@ -201,6 +201,7 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.dem.fixed_dt_s = e.get("fixed_dt", s.dem.fixed_dt_s);
   s.dem.density_scaling = get_positive(e, "density_scaling", s.dem.density_scaling);
   s.dem.rebond = e.get<bool>("rebond", s.dem.rebond);
+  s.dem.match_matrix_time_step = e.get<bool>("match_matrix_time_step", s.dem.match_matrix_time_step);
   s.dem.n_threads = static_cast<int>(get_int(e, "threads", s.dem.n_threads, 0));
   s.dem.verlet_skin_ratio = get_positive(e, "verlet_skin_ratio", s.dem.verlet_skin_ratio);
   if (e.has("gravity")) {
@@ -323,6 +324,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "fixed_dt = " << fmt(s.dem.fixed_dt_s) << "\n";
   o << "density_scaling = " << fmt(s.dem.density_scaling) << "\n";
   o << "rebond = " << (s.dem.rebond ? "true" : "false") << "\n";
+  o << "match_matrix_time_step = " << (s.dem.match_matrix_time_step ? "true" : "false") << "\n";
   o << "threads = " << s.dem.n_threads << "\n";
   o << "verlet_skin_ratio = " << fmt(s.dem.verlet_skin_ratio) << "\n";
   o << "gravity = [" << fmt(s.dem.gravity_m_s2.x()) << ", " << fmt(s.dem.gravity_m_s2.y()) << ", "

@@ -82,7 +82,7 @@ Kernel make_kernel(const Model& model, State& s) {
   K.x_ref = s.reference_position.data();
   K.external = s.external_force.data();
   K.radius = model.radius.data();
-  K.mass = model.mass.data();
+  K.mass = model.weight_mass.data();
   K.inv_mass = model.inv_mass.data();
   K.inv_inertia = model.inv_inertia.data();
   K.material = model.material.data();
@@ -113,7 +113,7 @@ Kernel make_kernel(const Model& model, State& s) {
   for (int w = 0; w < 6; ++w)
     if (s.walls[static_cast<std::size_t>(w)].mode != WallMode::kOff)
       K.walls[K.n_walls++] = {w, wall_axis(w), wall_inward(w)};
-  K.g = model.settings.gravity_m_s2 / model.settings.density_scaling;  // weight from the true mass
+  K.g = model.settings.gravity_m_s2;  // weight from the true mass (weight_mass)
   K.has_gravity = !model.settings.gravity_m_s2.isZero();
   K.lf = Leapfrog{K.dt, 0.5 * K.dt, model.settings.local_damping};
   K.max_ratio2 = model.settings.max_step_displacement_ratio * model.settings.max_step_displacement_ratio;

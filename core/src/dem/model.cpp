@@ -1,5 +1,6 @@
 // Building the constant Model from a Packing, and the initial State (validated once).
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -127,6 +128,27 @@ Model make_model(const Packing& packing, std::vector<MaterialParams> materials, 
     model.max_radius = std::max(model.max_radius, r);
   }
   model.mean_radius = sum_r / static_cast<double>(n);
+  // Per-particle density scaling: each particle's step √(m / (E R)) raised to the matrix's
+  // shortest (DemSettings::match_matrix_time_step)
+  model.weight_mass.resize(n);
+  for (std::size_t p = 0; p < n; ++p) model.weight_mass[p] = model.mass[p] / settings.density_scaling;
+  if (settings.match_matrix_time_step) {
+    const auto step2 = [&](std::size_t p) {  // (critical step)² of a lone contact, kn = E R
+      return model.mass[p] / (materials[static_cast<std::size_t>(model.material[p])].young_Pa * packing.radius[p]);
+    };
+    double target2 = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < n; ++p)
+      if (model.material[p] == 0) target2 = std::min(target2, step2(p));
+    if (std::isfinite(target2))
+      for (std::size_t p = 0; p < n; ++p) {
+        const double s = target2 / step2(p);
+        if (!(s > 1.0)) continue;
+        model.mass[p] *= s;
+        model.inv_mass[p] = 1.0 / model.mass[p];
+        model.inertia[p] *= s;
+        model.inv_inertia[p] = 1.0 / model.inertia[p];
+      }
+  }
   model.verlet_skin = settings.verlet_skin_ratio * model.mean_radius;
 
   // Friction tables per material and per pair: tan(min(φa, φb)) (as YADE's Ip2_JCFpm)

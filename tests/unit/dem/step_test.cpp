@@ -1,6 +1,9 @@
 // The step loop and quasi-static equilibration (step.cpp, diagnostics.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
+
 #include "../../support/dem_scenes.hpp"
 #include "drilos/core/dem.hpp"
 
@@ -133,4 +136,52 @@ TEST(Step, TwoApproachingSpheresRebuildAfterHalfASkinEach) {
   EXPECT_LE(two.first_rebuild_displacement, 0.5 * two.skin + 1.01 * two.step_length);
   EXPECT_NEAR(two.v_after[0].x(), -1.0, 0.01);
   EXPECT_NEAR(two.v_after[1].x(), 1.0, 0.01);
+}
+
+// Per-particle density scaling (DemSettings::match_matrix_time_step): a coating 1000× stiffer
+// than the matrix no longer sets the time step; the weights stay those of the true masses, so
+// the floor carries the same load at equilibrium, reached in far fewer steps.
+TEST(DensityScaling, AStiffCoatingTakesTheMatrixTimeStepAndTheFloorCarriesTheSameWeight) {
+  test::BondedPackingSpec spec;
+  spec.n_particles = 400;
+  Packing p = test::bonded_lattice_packing(spec);
+  const double z_min = std::min_element(p.position.begin(), p.position.end(),
+                                        [](const Vec3& a, const Vec3& b) { return a.z() < b.z(); })->z();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.position[i].z() < z_min + spec.radius_m) p.material[i] = kCoating;  // the bottom layer
+  MaterialParams matrix, coating;
+  matrix.young_Pa = 1e6;
+  matrix.bond_strength_Pa = coating.bond_strength_Pa = 1e9;
+  coating.young_Pa = 1e9;
+  DemSettings set;
+  set.n_threads = 1;
+  set.gravity_m_s2 = Vec3(0, 0, -1e4);  // a heavy fictitious gravity: the weights dominate the load
+  const Model plain = make_model(p, {matrix, coating}, set);
+  set.match_matrix_time_step = true;
+  const Model matched = make_model(p, {matrix, coating}, set);
+  double target = std::numeric_limits<double>::infinity(), weight = 0.0;
+  std::size_t n_coating = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.material[i] == kMatrix) target = std::min(target, plain.mass[i] / (matrix.young_Pa * p.radius[i]));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(matched.weight_mass[i], plain.mass[i]) << i;
+    weight += 1e4 * plain.mass[i];
+    if (p.material[i] == kMatrix) {
+      EXPECT_EQ(matched.mass[i], plain.mass[i]) << i;
+    } else {
+      ++n_coating;
+      EXPECT_NEAR(matched.mass[i] / (coating.young_Pa * p.radius[i]) / target, 1.0, 1e-12) << i;
+      EXPECT_NEAR(matched.inertia[i] / matched.mass[i], plain.inertia[i] / plain.mass[i], 1e-20) << i;
+    }
+  }
+  ASSERT_GT(n_coating, 20u);
+  State a = make_state(plain, p), b = make_state(matched, p);
+  EXPECT_GT(b.dt_s, 5.0 * a.dt_s);  // √1000 ≈ 32 for lone contacts; the matrix–coating pairs cut it
+  const EquilibriumSettings eq{.tolerance = 0.01, .check_interval = 50, .max_steps = 200000};
+  const EquilibriumReport ra = equilibrate(plain, a, eq), rb = equilibrate(matched, b, eq);
+  ASSERT_TRUE(ra.converged);
+  ASSERT_TRUE(rb.converged);
+  EXPECT_NEAR(a.walls[4].force_N / weight, 1.0, 0.02);
+  EXPECT_NEAR(b.walls[4].force_N / weight, 1.0, 0.02);
+  EXPECT_LT(rb.steps * 2, ra.steps) << "matched " << rb.steps << " steps, plain " << ra.steps;
 }

@@ -63,6 +63,13 @@ struct DemSettings {
   Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
   double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
                                   // runs; report it) [-]
+  // Per-particle density scaling for quasi-static runs (YADE's NewtonIntegrator /
+  // GlobalStiffnessTimeStepper densityScaling): a particle whose own critical step
+  // √(m / (E R)) is shorter than the shortest of the matrix's particles (material 0) is made
+  // heavier, mass and inertia × (that step / its step)², so a stiff coating no longer sets
+  // the time step of a soft matrix. Weights keep the true masses; equilibria are unchanged,
+  // only the fictitious dynamics that reach them. A packing of matrix alone is unaffected.
+  bool match_matrix_time_step = false;
   int n_threads = 0;              // OpenMP threads; 0 = auto: all, at most one per 640 particles
   double wall_young_Pa = 0.0;     // wall stiffness E_w [Pa] in kn = 2 E R E_w R/(E R + E_w R);
                                   // 0 = that of the particle (kn = E R)
@@ -83,6 +90,7 @@ struct Model {
   // Particles (n_particles each)
   std::vector<double> radius;         // [m]
   std::vector<double> mass;           // [kg] (density scaling included)
+  std::vector<double> weight_mass;    // [kg] true mass ρ 4/3 π R³ (gravity)
   std::vector<double> inv_mass;       // [kg^-1]
   std::vector<double> inertia;        // [kg m^2] 2/5 m R^2
   std::vector<double> inv_inertia;    // [kg^-1 m^-2]

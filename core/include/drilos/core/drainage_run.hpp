@@ -38,10 +38,14 @@ namespace drilos::core {
 
 // DEM numerics of a drainage run: the engine defaults plus gravity (−9.81 m s⁻² along z, the
 // air face on top), which brings particles knocked loose (rattlers) back onto the sample
-// instead of letting them drift off undamped (Cundall damping vanishes with the force).
+// instead of letting them drift off undamped (Cundall damping vanishes with the force); and
+// the coating's grains at the matrix's time step (match_matrix_time_step): a stiff coating
+// under a soft matrix otherwise shortens the step of the whole sample, and the matrix's
+// equilibration at each pressure step hits the step cap.
 inline DemSettings coupled_dem_settings() {
   DemSettings d;
   d.gravity_m_s2 = Vec3(0.0, 0.0, -9.81);
+  d.match_matrix_time_step = true;
   return d;
 }
 
