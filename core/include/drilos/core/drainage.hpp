@@ -115,16 +115,16 @@ DrainageState transfer_state(const PoreNetwork& old_net, const DrainageState& ol
                              const PoreNetwork& new_net, const DrainageSettings& settings);
 
 // Sub-resolution ("textural") pores inside the aggregates and the coating
-// (docs/physics.md § 4, textural pores). A packing resolves each aggregate with a few dozen primaries, far
-// coarser than the soil's: the throats between them are tens of µm where a real aggregate's
-// (or a coating's) pores are µm and below and stay saturated over the experiment's suction
-// range (the soil's textural, or plasma, porosity). With the model enabled, every throat
-// whose three vertices are primaries of one aggregate (or all three coating grains) and
-// every pore whose four vertices are, take the invasion radii of a geometrically similar
-// packing of the real primaries: entry radius and body radius times d_textural / d_primary
-// (the ratio capped at 1; scaling all lengths of a sphere packing scales its MS-P and
-// inscribed radii alike). Only the invasion criteria change: geometry, forces and the throat
-// observables keep the resolved sizes.
+// (docs/physics.md § 4, textural pores). A packing resolves each aggregate with a few dozen
+// primaries, far coarser than the soil's: the throats between them are tens of µm where a
+// real aggregate's (or a coating's) pores are µm and below and stay saturated over the
+// experiment's suction range (the soil's textural, or plasma, porosity). With the model
+// enabled, every throat whose three vertices are primaries of one aggregate (or all three
+// coating grains) and every pore whose four vertices are, take the invasion radii of a
+// geometrically similar packing of the real primaries: entry radius and body radius times
+// d_textural / d_primary (the ratio capped at 1; scaling all lengths of a sphere packing
+// scales its MS-P and inscribed radii alike). Only the invasion criteria change: geometry,
+// forces and the throat observables keep the resolved sizes.
 struct TexturalPores {
   bool enabled = false;
   // Diameters of the real primaries [m]; defaults: the paper's stated 0.052 mm (1 mm
