@@ -60,7 +60,6 @@ struct Context {
   PoreNetwork net;
   DrainageState ds;
   TexturalGroups textural;               // sub-resolution pore groups (empty: model off)
-  TexturalCount textural_count;          // elements scaled in the last full network build
 
   // Fluid and bridge forces, written by fluid_forces (buffers reused across steps)
   std::vector<Vec3> fluid;                         // [N] per particle: pores, menisci, bridges
