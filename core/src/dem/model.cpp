@@ -100,6 +100,7 @@ Model make_model(const Packing& packing, std::vector<MaterialParams> materials, 
   model.material = packing.material;
   model.aggregate = packing.aggregate.empty() ? std::vector<std::int32_t>(n, -1) : packing.aggregate;
   model.mass.resize(n);
+  model.weight_mass.resize(n);
   model.inv_mass.resize(n);
   model.inertia.resize(n);
   model.inv_inertia.resize(n);
@@ -118,7 +119,9 @@ Model make_model(const Packing& packing, std::vector<MaterialParams> materials, 
       fail(src, "particle " + std::to_string(p), "material id " + std::to_string(mat),
            "an id in [0, " + std::to_string(materials.size()) + ") with parameters");
     const double rho = materials[static_cast<std::size_t>(mat)].density_kg_m3;
-    const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r * settings.density_scaling;
+    const double m_true = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double m = m_true * settings.density_scaling;
+    model.weight_mass[p] = m_true;
     model.mass[p] = m;
     model.inv_mass[p] = 1.0 / m;
     model.inertia[p] = 0.4 * m * r * r;
@@ -130,8 +133,6 @@ Model make_model(const Packing& packing, std::vector<MaterialParams> materials, 
   model.mean_radius = sum_r / static_cast<double>(n);
   // Per-particle density scaling: each particle's step √(m / (E R)) raised to the matrix's
   // shortest (DemSettings::match_matrix_time_step)
-  model.weight_mass.resize(n);
-  for (std::size_t p = 0; p < n; ++p) model.weight_mass[p] = model.mass[p] / settings.density_scaling;
   if (settings.match_matrix_time_step) {
     const auto step2 = [&](std::size_t p) {  // (critical step)² of a lone contact, kn = E R
       return model.mass[p] / (materials[static_cast<std::size_t>(model.material[p])].young_Pa * packing.radius[p]);
