@@ -60,6 +60,7 @@ struct Context {
   PoreNetwork net;
   DrainageState ds;
   TexturalGroups textural;               // sub-resolution pore groups (empty: model off)
+  TexturalCount textural_count;          // elements of `net` the textural model scaled
 
   // Fluid and bridge forces, written by fluid_forces (buffers reused across steps)
   std::vector<Vec3> fluid;                         // [N] per particle: pores, menisci, bridges

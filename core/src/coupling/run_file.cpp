@@ -24,6 +24,7 @@ struct IntColumn {
   const char* unit;
   std::function<std::int64_t&(StepRecord&)> ref;
   bool in_csv;
+  bool optional = false;  // absent from files written before it existed: read as 0
 };
 
 const std::vector<RealColumn>& real_columns() {
@@ -85,6 +86,8 @@ const std::vector<IntColumn>& int_columns() {
       {"n_invaded", "1", [](StepRecord& r) -> std::int64_t& { return r.n_invaded; }, true},
       {"n_trapped_water", "1", [](StepRecord& r) -> std::int64_t& { return r.n_trapped_water; }, true},
       {"n_bridges", "1", [](StepRecord& r) -> std::int64_t& { return r.n_bridges; }, true},
+      {"n_textural_pores", "1", [](StepRecord& r) -> std::int64_t& { return r.n_textural_pores; }, false, true},
+      {"n_textural_throats", "1", [](StepRecord& r) -> std::int64_t& { return r.n_textural_throats; }, false, true},
   };
   return cols;
 }
@@ -120,6 +123,7 @@ std::vector<StepRecord> read_steps(const h5::File& f, const std::string& group) 
     for (std::size_t k = 0; k < n; ++k) c.ref(rows[k]) = v[k];
   }
   for (const auto& c : int_columns()) {
+    if (c.optional && !f.exists(group + "/" + c.name)) continue;  // (rows keep 0)
     const auto v = f.read<std::int64_t>(group + "/" + c.name);
     if (v.size() != n) fail(f.path(), group + "/" + c.name, std::to_string(v.size()) + " rows", std::to_string(n));
     for (std::size_t k = 0; k < n; ++k) c.ref(rows[k]) = v[k];

@@ -91,7 +91,7 @@ void open_run(Context& c) {
   ps.wall_throat_radius = c.s.wall_throat_radius;
   c.net = build_pore_network(c.positions(), packing.radius, lo, hi, ps);
   c.textural = textural_groups(packing, s.textural);
-  apply_textural_pores(c.net, c.textural);
+  c.textural_count = apply_textural_pores(c.net, c.textural);
   c.t_network_first = seconds_since(t0);
   if (resumed) {
     if (c.ds.phase.size() != static_cast<std::size_t>(c.net.n_pores()))

@@ -104,6 +104,8 @@ void observe_stage(Context& c, StepRecord& r) {
   r.n_trapped_water = 0;
   for (std::size_t p = 0; p < c.ds.phase.size(); ++p)
     r.n_trapped_water += c.ds.phase[p] == kWater && c.ds.trapped[p] ? 1 : 0;
+  r.n_textural_pores = c.textural_count.pores;
+  r.n_textural_throats = c.textural_count.throats;
   // Heights and strains (seed Eq. 7): the configured observable drives `strain`
   double h_surface = 0.0, h_laser = 0.0;
   surface_heights(c, h_surface, h_laser);

@@ -54,12 +54,14 @@ void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
   ps.compute_throat_radii = !forces_only;
   ps.compute_pore_sizes = !forces_only;  // a forces-only network is never invaded or observed
   PoreNetwork next = build_pore_network(c.positions(), c.packing.radius, lo, hi, ps);
-  if (!forces_only) apply_textural_pores(next, c.textural);
+  TexturalCount textural = c.textural_count;  // (a forces-only network is never invaded)
+  if (!forces_only) textural = apply_textural_pores(next, c.textural);
   r.t_triangulation += seconds_since(t0);
   t0 = Clock::now();
   c.ds = transfer_state(c.net, c.ds, next, c.s.drainage);
   air_above_old_top(c.net, next, c.ds, c.s.drainage);
   c.net = std::move(next);
+  c.textural_count = textural;
   r.t_invasion += seconds_since(t0);
 }
 

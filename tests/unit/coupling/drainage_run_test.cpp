@@ -163,6 +163,10 @@ TEST(TexturalPores, ARigidDrainageInvadesTheTexturalNetworkAndKeepsTheAggregates
   for (std::size_t k = 0; k < s.drainage.pc_steps.size(); ++k) {
     invade(net, st, s.drainage.pc_steps[k], s.drainage);
     EXPECT_DOUBLE_EQ(textural.steps[k].saturation, saturation(net, st, s.drainage)) << "step " << k;
+    // each step records how many elements of its (rigid: the same) network were scaled
+    EXPECT_EQ(textural.steps[k].n_textural_throats, n.throats) << "step " << k;
+    EXPECT_EQ(textural.steps[k].n_textural_pores, n.pores) << "step " << k;
+    EXPECT_EQ(resolved.steps[k].n_textural_throats, 0) << "step " << k;
   }
   const double sw_resolved = resolved.steps.back().saturation, sw = textural.steps.back().saturation;
   EXPECT_LT(sw_resolved, 0.1);  // 12 kPa drains the resolved lattice

@@ -183,6 +183,8 @@ struct StepRecord {
   std::int64_t network_updates = 0;  // pore networks rebuilt during the equilibration (forces re-evaluated)
   std::int64_t n_invaded = 0;      // pores drained at this step
   std::int64_t n_trapped_water = 0;  // trapped water pores after the step
+  std::int64_t n_textural_pores = 0;    // pores of the step's network with textural radii
+  std::int64_t n_textural_throats = 0;  // throats of it with textural radii (0: model off)
   bool breakthrough = false;       // air reached the water reservoir side
   std::int64_t n_bridges = 0;      // pendular bridges applied
   double bridge_force = 0.0;       // [N] sum of bridge force magnitudes
