@@ -2,6 +2,7 @@
 // checkpoint for --resume). Settings come, in this order, from the defaults, --config (a
 // TOML with [drainage], [dem], [materials.*]), --micro (a TOML with [materials.*], e.g.
 // written by drilos-calibrate), then the command-line flags.
+#include <cmath>
 #include <cstdio>
 #include <omp.h>
 #include <optional>
@@ -49,7 +50,7 @@ int run(int argc, char** argv) {
   using namespace drilos::core;
   CLI::App app{"drilos-simulate: coupled DEM-2PFV drainage of a packing (or --rigid invasion only)"};
   std::string packing_path, box_text, config_path, micro_path, out_dir = "run", pc_list;
-  std::optional<double> young, bond, coat_young, coat_bond, gamma, pc_first, pc_last, pc_step,
+  std::optional<double> young, bond, coat_young, coat_bond, gamma, unloading_ratio, pc_first, pc_last, pc_step,
       tolerance, max_force_ratio, fluid_update;
   std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
   std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain, wall_throat;
@@ -68,6 +69,9 @@ int run(int argc, char** argv) {
   app.add_option("--coating-young", coat_young, "coating particle stiffness E [Pa]");
   app.add_option("--coating-bond-strength", coat_bond, "coating bond strength σt [Pa]");
   app.add_option("--gamma", gamma, "surface tension γ [N/m] (0.0728)");
+  app.add_option("--unloading-stiffness-ratio", unloading_ratio,
+                 "λ ≥ 1: unbonded contacts unload with λ kn, keeping 1 − 1/λ of their overlap "
+                 "(Walton–Braun; 1 = elastic JCFpm; preset key [dem] unloading_stiffness_ratio)");
   app.add_option("--pc-first", pc_first, "first capillary pressure [Pa] (50)");
   app.add_option("--pc-last", pc_last, "last capillary pressure [Pa] (10000)");
   app.add_option("--pc-step", pc_step, "capillary pressure step [Pa] (50)");
@@ -150,6 +154,11 @@ int run(int argc, char** argv) {
   if (coat_young) s.materials[kCoating].young_Pa = *coat_young;
   if (coat_bond) s.materials[kCoating].bond_strength_Pa = *coat_bond;
   if (gamma) s.drainage.surface_tension = *gamma;
+  if (unloading_ratio) {
+    if (!(*unloading_ratio >= 1.0 && std::isfinite(*unloading_ratio)))
+      fail("command line", "--unloading-stiffness-ratio", std::to_string(*unloading_ratio), "a finite ratio >= 1");
+    s.dem.unloading_stiffness_ratio = *unloading_ratio;
+  }
   if (!pc_list.empty()) {
     if (pc_first || pc_last || pc_step)
       fail("command line", "--pc-list", "with --pc-first/--pc-last/--pc-step", "one or the other");

@@ -101,7 +101,11 @@ void model(std::ostream& md, const std::filesystem::path& run_h5) {
                          " / " + sig(t.coating_diameter_m * 1e3, 3) +
                          " mm in the coarse and fine aggregates and the coating, docs/physics.md § 4)"
                    : std::string("off (the resolved pores inside the aggregates drain)"))
-     << "; pendular bridges " << (s.bridges ? "on" : "off") << "; at most " << s.equilibrium_max_steps
+     << "; pendular bridges " << (s.bridges ? "on" : "off") << "; contacts between aggregates "
+     << (s.dem.unloading_stiffness_ratio > 1.0
+             ? "plastic (unloading stiffness × " + sig(s.dem.unloading_stiffness_ratio, 3) + ", docs/physics.md § 2)"
+             : std::string("elastic (JCFpm)"))
+     << "; at most " << s.equilibrium_max_steps
      << " DEM steps per pressure step.\n";
 }
 

@@ -202,6 +202,9 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.dem.density_scaling = get_positive(e, "density_scaling", s.dem.density_scaling);
   s.dem.rebond = e.get<bool>("rebond", s.dem.rebond);
   s.dem.match_matrix_time_step = e.get<bool>("match_matrix_time_step", s.dem.match_matrix_time_step);
+  s.dem.unloading_stiffness_ratio = e.get("unloading_stiffness_ratio", s.dem.unloading_stiffness_ratio);
+  if (!(s.dem.unloading_stiffness_ratio >= 1.0 && std::isfinite(s.dem.unloading_stiffness_ratio)))
+    e.fail("unloading_stiffness_ratio", fmt(s.dem.unloading_stiffness_ratio), "a finite ratio >= 1 (1 = elastic JCFpm)");
   s.dem.n_threads = static_cast<int>(get_int(e, "threads", s.dem.n_threads, 0));
   s.dem.verlet_skin_ratio = get_positive(e, "verlet_skin_ratio", s.dem.verlet_skin_ratio);
   if (e.has("gravity")) {
@@ -325,6 +328,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "density_scaling = " << fmt(s.dem.density_scaling) << "\n";
   o << "rebond = " << (s.dem.rebond ? "true" : "false") << "\n";
   o << "match_matrix_time_step = " << (s.dem.match_matrix_time_step ? "true" : "false") << "\n";
+  o << "unloading_stiffness_ratio = " << fmt(s.dem.unloading_stiffness_ratio) << "\n";
   o << "threads = " << s.dem.n_threads << "\n";
   o << "verlet_skin_ratio = " << fmt(s.dem.verlet_skin_ratio) << "\n";
   o << "gravity = [" << fmt(s.dem.gravity_m_s2.x()) << ", " << fmt(s.dem.gravity_m_s2.y()) << ", "

@@ -69,6 +69,9 @@ Kernel make_kernel(const Model& model, State& s) {
   K.nm = model.materials.size();
   K.dt = s.dt_s;
   K.rebond = model.settings.rebond;
+  K.lambda_u = model.settings.unloading_stiffness_ratio;
+  K.plastic = K.lambda_u > 1.0;
+  K.keep_plastic = 1.0 - 1.0 / K.lambda_u;
   K.scalar_only = g_scalar_law_only;
   double* pk = aligned32(s.scratch_pack, 12 * K.n);
   K.pk_x = pk;
@@ -95,6 +98,8 @@ Kernel make_kernel(const Model& model, State& s) {
   K.flags = c.flags.data();
   K.shear = c.shear_force.data();
   K.rest = c.rest_penetration.data();
+  if (c.plastic_penetration.size() != c.size()) c.plastic_penetration.assign(c.size(), 0.0);
+  K.plastic_pen = c.plastic_penetration.data();
   K.kn = c.kn.data();
   K.ks = c.ks.data();
   if (c.torque_i.size() != c.size()) c.torque_i.assign(c.size(), Vec3::Zero());
@@ -184,6 +189,7 @@ void scalar_contact(const Kernel& K, std::size_t k, double* part) {
       K.flags[k] = static_cast<std::uint8_t>(fl & ~kTouching);
       K.shear[k] = Vec3::Zero();
       K.rest[k] = 0.0;
+      K.plastic_pen[k] = 0.0;
     }
     zero_outputs(K, k);
     return;
@@ -203,7 +209,7 @@ void scalar_contact(const Kernel& K, std::size_t k, double* part) {
     K.bond_rest[bond] = d_rest;
   }
   bool bonded = fl & kBonded;
-  const double fn = K.kn[k] * big_d;  // Fn = kn D, compression > 0
+  double fn = K.kn[k] * big_d;  // Fn = kn D, compression > 0
   // Tensile break: −Fn > Fn,max = σt A (JCFpm)
   if (bonded && -fn > K.bond_fn_max[bond]) {
     bonded = false;
@@ -217,6 +223,7 @@ void scalar_contact(const Kernel& K, std::size_t k, double* part) {
     K.flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
     K.shear[k] = Vec3::Zero();
     K.rest[k] = pen > 0.0 ? pen : 0.0;
+    K.plastic_pen[k] = 0.0;
     zero_outputs(K, k);
     return;
   }
@@ -274,10 +281,20 @@ void scalar_contact(const Kernel& K, std::size_t k, double* part) {
         K.flags[k] = static_cast<std::uint8_t>(fl & ~(kTouching | kBrokenBond));
         K.shear[k] = Vec3::Zero();
         K.rest[k] = pen > 0.0 ? pen : 0.0;
+        K.plastic_pen[k] = 0.0;
         zero_outputs(K, k);
         return;
       }
     }
+  }
+  if (!bonded && K.plastic) {
+    // Walton–Braun: on the loading line kn D the plastic penetration follows Dmax (1 − 1/λ);
+    // below it the contact unloads along λ kn (D − Dp), never in tension
+    const double fn_unload = K.lambda_u * K.kn[k] * (big_d - K.plastic_pen[k]);
+    if (fn_unload >= fn)
+      K.plastic_pen[k] = big_d * K.keep_plastic;
+    else
+      fn = fn_unload > 0.0 ? fn_unload : 0.0;
   }
   if (!bonded) {
     const double fs_max = fn * ((fl & kBrokenBond) ? K.tan_res[pair] : K.tan_fric[pair]);
@@ -380,8 +397,8 @@ __attribute__((always_inline)) inline ChunkGeometry chunk_geometry(const Kernel&
 }
 
 // Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
-// or frictional, sliding included) without a break or an end, or a plain pair that stays
-// apart. The other lanes are then redone by scalar_contact from their unchanged history.
+// or frictional, sliding and the plastic law included) without a break or an end, or a
+// plain pair that stays apart. The other lanes are then redone by scalar_contact from their unchanged history.
 __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::size_t k0, const ChunkGeometry& g,
                                                         double* part) {
   const std::int32_t* ii = K.ci + k0;
@@ -466,7 +483,18 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
   const D4 fs_max_b = fs_coh + fn * tan_f;
   rare |= bonded & ((fs_max_b < zero) | (fs2 > fs_max_b * fs_max_b));
   rare &= ~idle;
-  const D4 fs_max_u = fn * (broken ? tan_r : tan_f);
+  // Plastic unbonded contacts (Walton–Braun, as in scalar_contact): the unloading line
+  // λ kn (D − Dp) below the loading line kn D; Dp follows D (1 − 1/λ) on the loading line
+  D4 fn_u = fn;  // the normal force of the unbonded lanes
+  if (K.plastic) {
+    const D4 dp = _mm256_loadu_pd(K.plastic_pen + k0);
+    const D4 fn_unload = bc(K.lambda_u) * _mm256_loadu_pd(K.kn + k0) * (big_d - dp);
+    const M4 loading = fn_unload >= fn;
+    fn_u = loading ? fn : (fn_unload > zero ? fn_unload : zero);
+    const M4 update = loading & ~bonded & ~rare & ~idle;
+    _mm256_storeu_pd(K.plastic_pen + k0, update ? big_d * bc(K.keep_plastic) : dp);
+  }
+  const D4 fs_max_u = fn_u * (broken ? tan_r : tan_f);
   const M4 sliding = ~bonded & ~idle & (fs2 > fs_max_u * fs_max_u);
   if (_mm256_movemask_pd(std::bit_cast<D4>(sliding)) != 0) {
     const D4 slide = sliding ? fs_max_u / vsqrt(fs2) : one;
@@ -476,7 +504,7 @@ __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::s
   }
   // Force on j, torques a n × (−F) on j and on i; an idle lane carries no force (its
   // history is zero and stays zero)
-  const D4 fn_o = idle ? zero : fn;
+  const D4 fn_o = idle ? zero : (bonded ? fn : fn_u);
   fsx = idle ? zero : fsx, fsy = idle ? zero : fsy, fsz = idle ? zero : fsz;
   const D4 tqx = ny * fsz - nz * fsy, tqy = nz * fsx - nx * fsz, tqz = nx * fsy - ny * fsx;
   store_vec3x4(K.f_out + k0, fn_o * nx + fsx, fn_o * ny + fsy, fn_o * nz + fsz);

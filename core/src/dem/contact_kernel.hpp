@@ -31,6 +31,9 @@ struct Kernel {
   std::size_t n, nb, nm;
   double dt;
   bool rebond;
+  bool plastic;        // unbonded contacts plastic (unloading_stiffness_ratio > 1)
+  double lambda_u;     // unloading stiffness ratio λ [-]
+  double keep_plastic; // 1 − 1/λ [-]
   bool scalar_only;  // every contact through the scalar law (use_scalar_contact_law_only)
   // Packed particles: 4 doubles each, 32-byte aligned (x, y, z, R), (v, 0), (ω, 0)
   double* __restrict pk_x;
@@ -59,6 +62,7 @@ struct Kernel {
   std::uint8_t* __restrict flags;
   Vec3* __restrict shear;
   double* __restrict rest;
+  double* __restrict plastic_pen;
   const double* __restrict kn;
   const double* __restrict ks;
   double* __restrict fn_out;

@@ -58,6 +58,8 @@ void check_settings(const DemSettings& s) {
   if (!s.gravity_m_s2.allFinite()) bad("gravity_m_s2", s.gravity_m_s2.norm(), "finite components");
   if (!(std::isfinite(s.density_scaling) && s.density_scaling > 0.0))
     bad("density_scaling", s.density_scaling, "a finite value > 0");
+  if (!(std::isfinite(s.unloading_stiffness_ratio) && s.unloading_stiffness_ratio >= 1.0))
+    bad("unloading_stiffness_ratio", s.unloading_stiffness_ratio, "a finite value >= 1 (1 = elastic)");
   if (s.n_threads < 0) bad("n_threads", s.n_threads, "a value >= 0 (0 = all)");
   if (!(std::isfinite(s.wall_young_Pa) && s.wall_young_Pa >= 0.0))
     bad("wall_young_Pa", s.wall_young_Pa, "a finite value >= 0 Pa (0 = the particle's)");

@@ -9,7 +9,8 @@
 //     angular_velocity (n×3) [rad s^-1], {force, external_force} (n×3) [N], torque (n×3) [N m]
 //   G/bonds/broken (b) [-], G/bonds/rest_penetration (b) [m]
 //   G/contacts/{i, j, bond} (m) int32, flags (m) uint8, shear_force (m×3) [N],
-//     rest_penetration (m) [m], normal_force (m) [N], force (m×3) [N], torque_j (m×3) [N m]
+//     rest_penetration (m) [m], plastic_penetration (m) [m] (optional on load: 0),
+//     normal_force (m) [N], force (m×3) [N], torque_j (m×3) [N m]
 //   G/walls/mode (6) uint8 (0 off, 1 fixed, 2 velocity, 3 stress), position (6) [m],
 //     velocity (6) [m s^-1], target_stress (6) [Pa], force (6) [N], stiffness (6) [N m^-1],
 //     n_contacts (6), elastic_energy (6) [J]; order xmin, xmax, ymin, ymax, zmin, zmax
@@ -77,6 +78,7 @@ void save_state(const State& s, h5::File& f, const std::string& g) {
   f.write(k + "flags", c.flags);
   write_vec3(f, k + "shear_force", c.shear_force, "N");
   f.write(k + "rest_penetration", c.rest_penetration, "m");
+  f.write(k + "plastic_penetration", c.plastic_penetration, "m");
   f.write(k + "normal_force", c.normal_force, "N");
   write_vec3(f, k + "force", c.force, "N");
   write_vec3(f, k + "torque_j", c.torque_j, "N m");
@@ -186,6 +188,9 @@ State load_state(const Model& model, const h5::File& f, const std::string& g) {
   c.flags = read_n<std::uint8_t>(f, k + "flags", m);
   c.shear_force = read_vec3(f, k + "shear_force", m);
   c.rest_penetration = read_n<double>(f, k + "rest_penetration", m);
+  // (states written before the plastic law have none: every contact elastic, Dp = 0)
+  c.plastic_penetration = f.exists(k + "plastic_penetration") ? read_n<double>(f, k + "plastic_penetration", m)
+                                                              : std::vector<double>(m, 0.0);
   for (std::size_t q = 0; q < m; ++q) {
     const bool ok = c.i[q] >= 0 && c.j[q] > c.i[q] && static_cast<std::size_t>(c.j[q]) < n &&
                     (q == 0 || c.i[q] > c.i[q - 1] || (c.i[q] == c.i[q - 1] && c.j[q] > c.j[q - 1])) &&

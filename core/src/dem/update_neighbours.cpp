@@ -123,6 +123,8 @@ void rebuild(const Model& model, State& s) {
   c.flags.resize(m);
   c.shear_force.resize(m);
   c.rest_penetration.resize(m);
+  const bool plastic = old.plastic_penetration.size() == old.size() && have_old;
+  c.plastic_penetration.assign(m, 0.0);
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t* seg = cand.data() + bound[i];
@@ -144,6 +146,7 @@ void rebuild(const Model& model, State& s) {
         c.flags[k] = old.flags[o];
         c.shear_force[k] = old.shear_force[o];
         c.rest_penetration[k] = old.rest_penetration[o];
+        if (plastic) c.plastic_penetration[k] = old.plastic_penetration[o];
         continue;
       }
       // A new pair: look its bond up (bonds of i are sorted by j)

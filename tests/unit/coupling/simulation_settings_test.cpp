@@ -151,6 +151,14 @@ TEST(SimulationSettings, TexturalPoresDefaultOffWithThePapersPrimariesAndRejectB
   EXPECT_NE(e.find("textural_fine_diameter"), std::string::npos) << e;
 }
 
+TEST(SimulationSettings, PlasticContactsDefaultElasticAndRejectARatioBelowOne) {
+  EXPECT_DOUBLE_EQ(parse("").dem.unloading_stiffness_ratio, 1.0);
+  EXPECT_DOUBLE_EQ(parse("[dem]\nunloading_stiffness_ratio = 10\n").dem.unloading_stiffness_ratio, 10.0);
+  const std::string e = error_of("[dem]\nunloading_stiffness_ratio = 0.5\n");
+  EXPECT_NE(e.find("unloading_stiffness_ratio"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.5"), std::string::npos) << e;
+}
+
 TEST(SimulationSettings, TomlTextRoundTrips) {
   SimulationSettings s;
   s.drainage.pc_steps = {10.0, 20.5, 40.0};
@@ -165,6 +173,7 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   s.wall_throat_radius = drilos::core::WallThroatRadius::inscribed;
   s.textural.enabled = true;
   s.textural.fine_diameter_m = 2.5e-5;
+  s.dem.unloading_stiffness_ratio = 7.5;
   const std::string text = drilos::core::settings_toml(s);
   const SimulationSettings back = parse(text);
   EXPECT_EQ(drilos::core::settings_toml(back), text);
@@ -173,6 +182,7 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   EXPECT_EQ(back.wall_throat_radius, drilos::core::WallThroatRadius::inscribed);
   EXPECT_TRUE(back.textural.enabled);
   EXPECT_DOUBLE_EQ(back.textural.fine_diameter_m, 2.5e-5);
+  EXPECT_DOUBLE_EQ(back.dem.unloading_stiffness_ratio, 7.5);
   ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
   EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
 }

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "../../support/dem_scenes.hpp"
 #include "drilos/base/random.hpp"
@@ -205,7 +207,7 @@ struct Scene {
   State state;
 };
 
-Scene breaking_scene(bool rebond) {
+Scene breaking_scene(bool rebond, double unloading_ratio = 1.0) {
   test::BondedPackingSpec spec;
   spec.n_particles = 700;
   spec.seed = 9;
@@ -225,6 +227,7 @@ Scene breaking_scene(bool rebond) {
   DemSettings set;
   set.n_threads = 1;
   set.rebond = rebond;
+  set.unloading_stiffness_ratio = unloading_ratio;
   set.gravity_m_s2 = Vec3(0.0, 0.0, -9.81);
   Scene sc{make_model(p, {matrix, coating}, set), {}};
   sc.state = make_state(sc.model, p);
@@ -258,9 +261,10 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }  // namespace
 
 TEST(ContactKernel, VectorAndScalarLawsAgreeBitForBit) {
-  for (bool rebond : {false, true}) {
-    SCOPED_TRACE(rebond ? "rebond" : "no rebond");
-    Scene vec = breaking_scene(rebond), sca = breaking_scene(rebond);
+  // (λ = 4: the plastic unbonded law, which the vector path hands to the scalar one)
+  for (auto [rebond, lambda] : {std::pair{false, 1.0}, std::pair{true, 1.0}, std::pair{false, 4.0}}) {
+    SCOPED_TRACE(std::string(rebond ? "rebond" : "no rebond") + ", λ " + std::to_string(lambda));
+    Scene vec = breaking_scene(rebond, lambda), sca = breaking_scene(rebond, lambda);
     std::size_t n_sliding = 0, n_wall_contacts = 0;
     for (int chunk = 0; chunk < 10; ++chunk) {
       detail::use_scalar_contact_law_only(false);
@@ -288,6 +292,11 @@ TEST(ContactKernel, VectorAndScalarLawsAgreeBitForBit) {
     EXPECT_TRUE(same_bits(vec.state.contacts.shear_force, sca.state.contacts.shear_force));
     EXPECT_TRUE(same_bits(vec.state.contacts.flags, sca.state.contacts.flags));
     EXPECT_TRUE(same_bits(vec.state.bond_broken, sca.state.bond_broken));
+    EXPECT_TRUE(same_bits(vec.state.contacts.plastic_penetration, sca.state.contacts.plastic_penetration));
+    if (lambda > 1.0) {
+      const auto& dp = vec.state.contacts.plastic_penetration;
+      EXPECT_GT(std::count_if(dp.begin(), dp.end(), [](double d) { return d > 0.0; }), 10) << "plastic contacts";
+    }
     ASSERT_EQ(vec.state.cracks.size(), sca.state.cracks.size());
     for (std::size_t q = 0; q < vec.state.cracks.size(); ++q) EXPECT_EQ(vec.state.cracks[q].bond, sca.state.cracks[q].bond);
     // The scene exercises every case
@@ -302,7 +311,7 @@ TEST(ContactKernel, VectorAndScalarLawsAgreeBitForBit) {
     if (rebond) {
       EXPECT_GT(vec.state.cracks.size(), n_broken_now + 10);
     }
-    std::printf("%s: %zu tensile and %zu shear breaks, %zu sliding contact samples, %zu wall contact samples\n",
-                rebond ? "rebond" : "no rebond", n_tensile, n_shear, n_sliding, n_wall_contacts);
+    std::printf("%s, λ %g: %zu tensile and %zu shear breaks, %zu sliding contact samples, %zu wall contact samples\n",
+                rebond ? "rebond" : "no rebond", lambda, n_tensile, n_shear, n_sliding, n_wall_contacts);
   }
 }

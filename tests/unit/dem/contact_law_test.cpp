@@ -1,11 +1,15 @@
 // Contact law (core/src/dem/contact_forces.cpp) against hand-worked two-sphere cases:
-// Hertz-free linear impact, JCFpm tensile and shear limits, crack records, torques.
+// Hertz-free linear impact, JCFpm tensile and shear limits, crack records, torques, and the
+// optional plastic (Walton–Braun) law of unbonded contacts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "../../support/dem_scenes.hpp"
+#include "drilos/base/error.hpp"
 #include "drilos/core/dem.hpp"
 
 using namespace drilos;
@@ -321,5 +325,113 @@ TEST(ContactLaw, BrokenBondReformsOnRecontactOnlyWhenRebondingIsOn) {
       EXPECT_EQ(b.state.force[1].norm(), 0.0) << "no cohesion without re-bonding";
       EXPECT_EQ(b.state.cracks.size(), 1u);
     }
+  }
+}
+
+namespace {
+
+// Two unbonded equal spheres (kn = E R), sphere 1 placed at overlap δ and the contacts
+// evaluated once per placement, with the contact history carried from one to the next.
+struct PlainPair {
+  Packing packing;
+  Model model;
+  State state;
+  double force_at(double overlap) {
+    state.position[1] = Vec3(2 * kR - overlap, 0, 0);
+    update_neighbours(model, state, false);
+    contact_forces(model, state);
+    return state.force[1].x();  // repulsion on sphere 1 (pushed towards +x), > 0
+  }
+};
+PlainPair plain_pair(double unloading_ratio) {
+  PlainPair pp;
+  pp.packing = test::two_spheres(kR, kR, 2 * kR * 1.0001);
+  DemSettings set = undamped(1e-7);
+  set.unloading_stiffness_ratio = unloading_ratio;
+  pp.model = make_model(pp.packing, {material()}, set);
+  pp.state = make_state(pp.model, pp.packing);
+  test::walls_off(pp.state);
+  return pp;
+}
+
+}  // namespace
+
+TEST(ContactLaw, PlasticUnbondedContactUnloadsAlongLambdaKnAndKeepsOneMinusOneOverLambdaOfItsOverlap) {
+  // Walton–Braun by hand: load to δm along kn δ; unload along λ kn (δ − δm (1 − 1/λ)), zero
+  // force below δp = δm (1 − 1/λ); reload along the same line to δm, then kn δ again. The
+  // cycle dissipates ½ kn δm² (1 − 1/λ).
+  const double kn = kE * kR, lambda = 4.0, dm = 1e-6;  // [N/m], [-], [m]
+  const double dp = dm * (1.0 - 1.0 / lambda);
+  PlainPair pp = plain_pair(lambda);
+  const int n = 400;
+  double work = 0.0, f_prev = 0.0, d_prev = 0.0;  // ∫ F dδ over the cycle, trapezoids
+  const auto go = [&](double d) {
+    const double f = pp.force_at(d);
+    work += 0.5 * (f + f_prev) * (d - d_prev);
+    f_prev = f, d_prev = d;
+    return f;
+  };
+  for (int q = 1; q <= n; ++q) {  // loading
+    const double d = dm * q / n;
+    EXPECT_NEAR(go(d), kn * d, 1e-9 * kn * dm) << "loading at δ = " << d;
+  }
+  EXPECT_NEAR(pp.state.contacts.plastic_penetration[0], dp, 1e-12 * dm);
+  for (int q = n - 1; q >= 0; --q) {  // unloading to δ = 0 (still touching down to δp)
+    const double d = dm * q / n;
+    const double expected = std::max(0.0, lambda * kn * (d - dp));
+    EXPECT_NEAR(go(d), expected, 1e-9 * kn * dm) << "unloading at δ = " << d;
+  }
+  EXPECT_NEAR(work, 0.5 * kn * dm * dm * (1.0 - 1.0 / lambda), 1e-3 * 0.5 * kn * dm * dm);
+  // Reloading (the contact ended at δ = 0 and starts again with no memory)
+  EXPECT_EQ(pp.state.contacts.plastic_penetration[0], 0.0) << "a contact that ended forgets its plastic state";
+  for (int q = 1; q <= n / 2; ++q) go(dm * q / n);
+  for (int q = n / 2 - 1; q >= n / 4; --q) go(dm * q / n);  // a partial unloading from δm/2
+  EXPECT_NEAR(pp.force_at(dm * 0.45), lambda * kn * (0.45 - 0.5 * (1.0 - 1.0 / lambda)) * dm, 1e-9 * kn * dm);
+  EXPECT_NEAR(pp.force_at(dm * 0.5), kn * 0.5 * dm, 1e-9 * kn * dm) << "reloading meets the loading line at δmax";
+  EXPECT_NEAR(pp.force_at(dm * 0.6), kn * 0.6 * dm, 1e-9 * kn * dm) << "and follows it beyond";
+  // The recoverable energy of the contact is what its unloading line holds: ½ F² / (λ kn)
+  const Energies e = energies(pp.model, pp.state);
+  EXPECT_NEAR(e.elastic_normal, 0.5 * std::pow(kn * 0.6 * dm, 2) / (lambda * kn), 1e-9 * e.elastic_normal);
+}
+
+TEST(ContactLaw, UnloadingRatioOneIsTheElasticLawAndBondsStayElastic) {
+  // λ = 1: unloading retraces loading, no plastic state (the hash of the bench_dem scene, which
+  // has no plastic state, is unchanged by the law); with λ = 4 an intact bond still unloads
+  // along kn D
+  PlainPair elastic = plain_pair(1.0);
+  for (double d : {2e-7, 8e-7, 3e-7, 1e-8}) {
+    EXPECT_NEAR(elastic.force_at(d), kE * kR * d, 1e-9 * kE * kR * 1e-6) << "δ = " << d;
+    EXPECT_EQ(elastic.state.contacts.plastic_penetration[0], 0.0);
+  }
+  const double kn = kE * kR;
+  BondedPair b = bonded_pair(2 * kR, material(1e6));
+  DemSettings set = undamped(1e-7);
+  set.unloading_stiffness_ratio = 4.0;
+  b.model = make_model(b.packing, {material(1e6)}, set);
+  b.state = make_state(b.model, b.packing);
+  test::walls_off(b.state);
+  for (double d : {1e-6, 0.4e-6, -0.3e-6}) {  // compressed, partly released, in tension
+    evaluate_at(b, 2 * kR - d);
+    EXPECT_NEAR(b.state.force[1].x(), kn * d, 1e-9 * kn * 1e-6) << "bond at δ = " << d;
+  }
+  EXPECT_EQ(b.state.bond_broken[0], 0);
+  // The time step follows the stiffer unloading line: a lone touching pair, dt ∝ 1/√k
+  PlainPair soft = plain_pair(1.0), stiff = plain_pair(4.0);
+  soft.force_at(5e-7);
+  stiff.force_at(5e-7);
+  update_neighbours(soft.model, soft.state, true);
+  update_neighbours(stiff.model, stiff.state, true);
+  EXPECT_NEAR(critical_time_step(stiff.model, stiff.state) / critical_time_step(soft.model, soft.state), 0.5, 1e-12);
+}
+
+TEST(ContactLaw, UnloadingRatioBelowOneIsRefusedByName) {
+  DemSettings set = undamped(1e-7);
+  set.unloading_stiffness_ratio = 0.5;
+  const Packing p = test::two_spheres(kR, kR, 2 * kR);
+  try {
+    (void)make_model(p, {material()}, set);
+    FAIL() << "accepted λ = 0.5";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unloading_stiffness_ratio"), std::string::npos) << e.what();
   }
 }

@@ -166,10 +166,13 @@ TEST(ReportEvidence, TheModelLineSaysWhichDrainageModelTheSimulationsRan) {
   EXPECT_NE(off.find("textural pores off"), std::string::npos) << off;
   EXPECT_NE(off.find("sides membrane"), std::string::npos) << off;
   EXPECT_NE(off.find("at most 5000 DEM steps"), std::string::npos) << off;
+  EXPECT_NE(off.find("contacts between aggregates elastic (JCFpm)"), std::string::npos) << off;
   s.textural.enabled = true;
   s.textural.fine_diameter_m = 2.5e-5;
   s.drainage.trapping = false;
+  s.dem.unloading_stiffness_ratio = 10.0;
   const std::string on = line_for(s);
+  EXPECT_NE(on.find("contacts between aggregates plastic (unloading stiffness × 10"), std::string::npos) << on;
   EXPECT_NE(on.find("textural pores on (real primaries 0.052 / 0.025 / 0.015 mm"), std::string::npos) << on;
   EXPECT_NE(on.find("trapping off"), std::string::npos) << on;
   std::ostringstream none;

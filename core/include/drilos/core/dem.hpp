@@ -60,6 +60,12 @@ struct DemSettings {
   double bond_detection_gap_ratio = 0.0;  // find_bond_pairs(): a pair is bondable when its
                                           // gap ≤ ratio × min(R1, R2) [-]
   bool rebond = false;            // a broken bond re-forms (with its strength) on re-contact
+  // Plastic unbonded contacts (Walton & Braun 1986; a departure from JCFpm, off at 1): a
+  // contact without an intact bond loads along Fn = kn D and unloads along the stiffer
+  // λ kn (D − Dp), Dp = Dmax (1 − 1/λ) the plastic penetration left by the largest D reached,
+  // so that only 1/λ of the loading overlap is recovered; Fn ≥ 0. λ = this ratio [-], ≥ 1;
+  // 1 = the elastic JCFpm law, bit for bit. docs/physics.md §2.
+  double unloading_stiffness_ratio = 1.0;
   Vec3 gravity_m_s2 = Vec3::Zero();  // gravitational acceleration [m s^-2]
   double density_scaling = 1.0;   // masses and inertias multiplied by this (quasi-static
                                   // runs; report it) [-]
@@ -183,6 +189,7 @@ struct Contacts {
   std::vector<std::uint8_t> flags;          // ContactFlag bits
   std::vector<Vec3> shear_force;            // [N] on j by i, in the contact plane (history)
   std::vector<double> rest_penetration;     // [m] D = penetration − rest (bonds), else 0
+  std::vector<double> plastic_penetration;  // [m] Dp of a plastic unbonded contact, else 0
   // Derived at rebuild from the model (not saved):
   std::vector<double> kn, ks;               // [N m^-1]
   // Written by contact_forces():
