@@ -90,6 +90,7 @@ struct CrushSpec {
   int threads = 1;
   bool rebond = false;
   bool shuffle = false;  // particles in random order
+  double unloading_ratio = 1.0;  // DemSettings::unloading_stiffness_ratio (plastic unbonded contacts)
 };
 struct Crush {
   core::Packing packing;
@@ -108,6 +109,7 @@ inline Crush crush_scene(const CrushSpec& spec) {
   core::DemSettings set;
   set.n_threads = spec.threads;
   set.rebond = spec.rebond;
+  set.unloading_stiffness_ratio = spec.unloading_ratio;
   set.gravity_m_s2 = core::Vec3(0, 0, -9.81);
   set.density_scaling = 1e4;
   c.model = core::make_model(c.packing, {m}, set);

@@ -3,6 +3,7 @@
 // uninterrupted run; bad files are reported.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "../../support/dem_scenes.hpp"
@@ -80,6 +81,34 @@ TEST(StateIo, SaveLoadContinueReproducesTheUninterruptedRunBitForBit) {
     EXPECT_EQ(state_hash(loaded), state_hash(a)) << "rebond " << rebond;
     EXPECT_GT(a.cracks.size(), b.cracks.size()) << "bonds also break after the restart";
   }
+}
+
+TEST(StateIo, PlasticContactsSaveLoadContinueBitForBitOnAnyThreadCount) {
+  // The plastic penetrations are state: saved, loaded, and the same on 1 and 2 threads
+  const auto scene = [](int threads) { return test::crush_scene({.threads = threads, .unloading_ratio = 4.0}); };
+  const Crush c = scene(1);
+  State a = crush_start(c);
+  steps(c.model, a, 300);
+  const auto& dp = a.contacts.plastic_penetration;
+  EXPECT_GT(std::count_if(dp.begin(), dp.end(), [](double d) { return d > 0.0; }), 10) << "plastic contacts in the scene";
+  const Crush c2 = scene(2);
+  State two = crush_start(c2);
+  steps(c2.model, two, 300);
+  EXPECT_EQ(state_hash(two), state_hash(a)) << "2 threads";
+  State b = crush_start(c);
+  steps(c.model, b, 150);
+  const auto path = temp_file("plastic");
+  save_state(b, path);
+  State loaded = load_state(c.model, path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(loaded.contacts.plastic_penetration, b.contacts.plastic_penetration);
+  steps(c.model, loaded, 150);
+  EXPECT_EQ(state_hash(loaded), state_hash(a)) << "continued after the restart";
+  // and the plastic law changes the run (the hash sees the plastic state)
+  const Crush elastic = test::crush_scene({.threads = 1});
+  State e = crush_start(elastic);
+  steps(elastic.model, e, 300);
+  EXPECT_NE(state_hash(e), state_hash(a));
 }
 
 TEST(StateIo, StateLivesInAGroupOfAnOpenFile) {
