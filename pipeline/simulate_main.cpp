@@ -2,7 +2,6 @@
 // checkpoint for --resume). Settings come, in this order, from the defaults, --config (a
 // TOML with [drainage], [dem], [materials.*]), --micro (a TOML with [materials.*], e.g.
 // written by drilos-calibrate), then the command-line flags.
-#include <cmath>
 #include <cstdio>
 #include <omp.h>
 #include <optional>
@@ -154,11 +153,7 @@ int run(int argc, char** argv) {
   if (coat_young) s.materials[kCoating].young_Pa = *coat_young;
   if (coat_bond) s.materials[kCoating].bond_strength_Pa = *coat_bond;
   if (gamma) s.drainage.surface_tension = *gamma;
-  if (unloading_ratio) {
-    if (!(*unloading_ratio >= 1.0 && std::isfinite(*unloading_ratio)))
-      fail("command line", "--unloading-stiffness-ratio", std::to_string(*unloading_ratio), "a finite ratio >= 1");
-    s.dem.unloading_stiffness_ratio = *unloading_ratio;
-  }
+  if (unloading_ratio) s.dem.unloading_stiffness_ratio = *unloading_ratio;  // (checked by validate_settings_of)
   if (!pc_list.empty()) {
     if (pc_first || pc_last || pc_step)
       fail("command line", "--pc-list", "with --pc-first/--pc-last/--pc-step", "one or the other");

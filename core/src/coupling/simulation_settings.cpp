@@ -245,6 +245,8 @@ void validate(const SimulationSettings& s) {
     bad("equilibrium_max_force_ratio", fmt(s.equilibrium_max_force_ratio), "> 0 (inf: no bound)");
   if (!(s.fluid_update_displacement >= 0.0) || !std::isfinite(s.fluid_update_displacement))
     bad("fluid_update_displacement", fmt(s.fluid_update_displacement), "≥ 0 (0: forces constant)");
+  if (!(s.dem.unloading_stiffness_ratio >= 1.0) || !std::isfinite(s.dem.unloading_stiffness_ratio))
+    bad("dem.unloading_stiffness_ratio", fmt(s.dem.unloading_stiffness_ratio), "a finite ratio ≥ 1 (1 = elastic JCFpm)");
   if (s.materials.size() < 2) bad("materials", std::to_string(s.materials.size()), "matrix and coating");
   for (std::size_t k = 0; k < s.materials.size(); ++k) {
     const std::string name = k < 2 ? kMaterialNames[k] : std::to_string(k);

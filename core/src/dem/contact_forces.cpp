@@ -398,7 +398,8 @@ __attribute__((always_inline)) inline ChunkGeometry chunk_geometry(const Kernel&
 
 // Contacts k0..k0+3 (same law as scalar_contact) in the common states: touching (bonded,
 // or frictional, sliding and the plastic law included) without a break or an end, or a
-// plain pair that stays apart. The other lanes are then redone by scalar_contact from their unchanged history.
+// plain pair that stays apart. The other lanes are then redone by scalar_contact from their
+// unchanged history.
 __attribute__((always_inline)) inline void contact_chunk(const Kernel& K, std::size_t k0, const ChunkGeometry& g,
                                                         double* part) {
   const std::int32_t* ii = K.ci + k0;
