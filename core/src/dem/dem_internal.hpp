@@ -45,6 +45,13 @@ inline double pair_stiffness(double e1r1, double e2r2) {
 
 // Normal stiffness of particle p against a wall (the wall a sphere of the same radius,
 // Young's modulus wall_young_Pa or, when 0, that of the particle: kn = E R).
+// Normal stiffness of contact k on its unloading line [N/m]: kn for an intact bond, λ kn for
+// an unbonded contact (λ = unloading_stiffness_ratio, 1 = elastic); what the time step and
+// the recoverable energy see.
+inline double unloading_normal_stiffness(const Model& model, const Contacts& c, std::size_t k) {
+  return (c.flags[k] & kBonded) ? c.kn[k] : model.settings.unloading_stiffness_ratio * c.kn[k];
+}
+
 inline double wall_stiffness(const Model& model, std::size_t p) {
   const double e = model.materials[static_cast<std::size_t>(model.material[p])].young_Pa;
   const double ew = model.settings.wall_young_Pa > 0.0 ? model.settings.wall_young_Pa : e;

@@ -14,7 +14,6 @@ double critical_time_step(const Model& model, const State& s) {
   const Contacts& c = s.contacts;
   const bool have_list = c.offset.size() == n + 1;
   double dt_min = std::numeric_limits<double>::infinity();
-  const double lambda_u = model.settings.unloading_stiffness_ratio;
   // Per particle: K = Σ kn n⊗n + ks (1 − n⊗n) (diagonal), K_rot = Σ ks R² (1 − n_k²);
   // dt = min √(m / max K_kk), √(I / max K_rot,kk)  (YADE GlobalStiffnessTimeStepper)
 #pragma omp parallel for num_threads(thread_count(model)) schedule(static) reduction(min : dt_min)
@@ -29,8 +28,7 @@ double critical_time_step(const Model& model, const State& s) {
       const double pen = model.radius[i] + model.radius[j] - dist;
       if (!((c.flags[k] & (kBonded | kBrokenBond)) || pen > 0.0) || dist <= 0.0) return;
       const Vec3 nn = (d / dist).cwiseAbs2();
-      // a plastic unbonded contact unloads with λ kn
-      const double kn = (c.flags[k] & kBonded) ? c.kn[k] : lambda_u * c.kn[k];
+      const double kn = unloading_normal_stiffness(model, c, k);  // λ kn on a plastic contact
       kt += kn * nn + c.ks[k] * (Vec3::Ones() - nn);
       kr += c.ks[k] * rp * rp * (Vec3::Ones() - nn);
       any = true;
@@ -118,7 +116,7 @@ Energies energies(const Model& model, const State& s) {
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (!(c.flags[k] & kTouching)) continue;
     // (a plastic unbonded contact gives back only what its unloading line λ kn holds)
-    const double kn = (c.flags[k] & kBonded) ? c.kn[k] : model.settings.unloading_stiffness_ratio * c.kn[k];
+    const double kn = detail::unloading_normal_stiffness(model, c, k);
     if (kn > 0.0) e.elastic_normal += 0.5 * c.normal_force[k] * c.normal_force[k] / kn;
     if (c.ks[k] > 0.0) e.elastic_shear += 0.5 * c.shear_force[k].squaredNorm() / c.ks[k];
   }
