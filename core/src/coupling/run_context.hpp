@@ -113,6 +113,11 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid = true);
 // 4. Rebuild the pore network of the moved packing (full: throat radii for the next
 //    invasion; forces_only: during an equilibration) and carry the phases over.
 void retriangulate_stage(Context& c, StepRecord& r, bool forces_only);
+//    Within an equilibration the network may instead keep its cells and move its geometry
+//    to `geometry_position` (the pores of the grains flagged in `moved` recomputed): false,
+//    network untouched, when a cell turned over (then rebuild forces-only).
+bool move_network_stage(Context& c, StepRecord& r, const std::vector<Vec3>& geometry_position,
+                        const std::vector<std::uint8_t>& moved);
 // 5. Observables of the step (saturation, strains, layers, cracks, speeds, flow).
 void observe_stage(Context& c, StepRecord& r);
 // 6. Outputs and checkpoint, atomically (run.h5, curve.csv, checkpoint.h5, frames).

@@ -83,6 +83,7 @@ const std::vector<IntColumn>& int_columns() {
       {"cracks_cum_shear_coating", "1", [](StepRecord& r) -> std::int64_t& { return r.cracks_cum[3]; }, true},
       {"equilibrium_steps", "1", [](StepRecord& r) -> std::int64_t& { return r.equilibrium_steps; }, true},
       {"network_updates", "1", [](StepRecord& r) -> std::int64_t& { return r.network_updates; }, true},
+      {"network_rebuilds", "1", [](StepRecord& r) -> std::int64_t& { return r.network_rebuilds; }, false, true},
       {"n_invaded", "1", [](StepRecord& r) -> std::int64_t& { return r.n_invaded; }, true},
       {"n_trapped_water", "1", [](StepRecord& r) -> std::int64_t& { return r.n_trapped_water; }, true},
       {"n_bridges", "1", [](StepRecord& r) -> std::int64_t& { return r.n_bridges; }, true},

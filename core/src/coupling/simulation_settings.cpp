@@ -166,6 +166,8 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
   s.fluid_update_displacement = d.get("fluid_update_displacement", s.fluid_update_displacement);
   if (!(s.fluid_update_displacement >= 0.0) || !std::isfinite(s.fluid_update_displacement))
     d.fail("fluid_update_displacement", fmt(s.fluid_update_displacement), "a fraction of the radius ≥ 0 (0: forces constant)");
+  s.fluid_retriangulate_displacement = d.get("fluid_retriangulate_displacement", s.fluid_retriangulate_displacement);
+  s.fluid_geometry_tolerance = d.get("fluid_geometry_tolerance", s.fluid_geometry_tolerance);
   s.rigid = d.get<bool>("rigid", s.rigid);
   s.settle = d.get<bool>("settle", s.settle);
   s.retriangulate = d.get<bool>("retriangulate", s.retriangulate);
@@ -245,6 +247,14 @@ void validate(const SimulationSettings& s) {
     bad("equilibrium_max_force_ratio", fmt(s.equilibrium_max_force_ratio), "> 0 (inf: no bound)");
   if (!(s.fluid_update_displacement >= 0.0) || !std::isfinite(s.fluid_update_displacement))
     bad("fluid_update_displacement", fmt(s.fluid_update_displacement), "≥ 0 (0: forces constant)");
+  if (!(s.fluid_retriangulate_displacement >= 0.0) || !std::isfinite(s.fluid_retriangulate_displacement))
+    bad("fluid_retriangulate_displacement", fmt(s.fluid_retriangulate_displacement),
+        "a finite fraction of the radius ≥ 0 (0: every force update triangulates afresh)");
+  if (!(s.fluid_geometry_tolerance >= 0.0) ||
+      !(s.fluid_geometry_tolerance < s.fluid_update_displacement || s.fluid_retriangulate_displacement == 0.0 ||
+        s.fluid_update_displacement == 0.0))
+    bad("fluid_geometry_tolerance", fmt(s.fluid_geometry_tolerance),
+        "≥ 0 and below fluid_update_displacement = " + fmt(s.fluid_update_displacement));
   if (!(s.dem.unloading_stiffness_ratio >= 1.0) || !std::isfinite(s.dem.unloading_stiffness_ratio))
     bad("dem.unloading_stiffness_ratio", fmt(s.dem.unloading_stiffness_ratio), "a finite ratio ≥ 1 (1 = elastic JCFpm)");
   if (s.materials.size() < 2) bad("materials", std::to_string(s.materials.size()), "matrix and coating");
@@ -307,6 +317,8 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "equilibrium_min_steps = " << s.equilibrium_min_steps << "\n";
   o << "equilibrium_max_force_ratio = " << fmt(s.equilibrium_max_force_ratio) << "\n";
   o << "fluid_update_displacement = " << fmt(s.fluid_update_displacement) << "\n";
+  o << "fluid_retriangulate_displacement = " << fmt(s.fluid_retriangulate_displacement) << "\n";
+  o << "fluid_geometry_tolerance = " << fmt(s.fluid_geometry_tolerance) << "\n";
   o << "rigid = " << (s.rigid ? "true" : "false") << "\n";
   o << "settle = " << (s.settle ? "true" : "false") << "\n";
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";

@@ -9,6 +9,16 @@
 // stays once per step, as in the paper), the phases are carried over and the forces
 // re-evaluated, and the equilibration goes on. fluid_update_displacement = 0 restores the
 // paper's scheme.
+//
+// Most such updates are set off by a few grains (a loose grain on the surface, a cluster
+// settling), and a fresh triangulation of the whole packing for each cost more than the DEM
+// (docs/benchmarks.md). So an update keeps the network's cells while it can: the pores of
+// the grains that moved more than fluid_geometry_tolerance × R since their geometry was
+// computed get the geometry of their current position, the rest keep theirs, and the phases
+// stay in their pores. A fresh triangulation (forces-only, phases transferred) is made when a
+// grain has moved more than fluid_retriangulate_displacement × R since the last one, or when
+// a cell turned over (move_pore_network). fluid_retriangulate_displacement = 0: every update
+// is a fresh triangulation.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -39,6 +49,30 @@ std::int64_t steps_to_update(const Context& c) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
 }
 
+// A forces update on the kept cells (move_network_stage) when no grain has moved more than
+// the retriangulation displacement since they were made: grains that moved more than the
+// geometry tolerance since their geometry was computed take their current positions in
+// `geometry` (the others keep theirs). False (geometry as it was): triangulate afresh.
+bool keep_cells(Context& c, StepRecord& r, std::vector<Vec3>& geometry, const std::vector<Vec3>& built,
+                std::vector<std::uint8_t>& moved) {
+  const SimulationSettings& s = c.s;
+  if (!(s.fluid_retriangulate_displacement > 0.0)) return false;
+  const auto& x = c.state.position;
+  const auto& R = c.packing.radius;
+  if (max_relative_displacement(x, built, R) > s.fluid_retriangulate_displacement) return false;
+  moved.assign(x.size(), 0);
+  std::vector<Vec3> trial = geometry;
+  const double tol2 = s.fluid_geometry_tolerance * s.fluid_geometry_tolerance;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if ((x[i] - geometry[i]).squaredNorm() > tol2 * R[i] * R[i]) {
+      moved[i] = 1;
+      trial[i] = x[i];
+    }
+  if (!move_network_stage(c, r, trial, moved)) return false;
+  geometry.swap(trial);
+  return true;
+}
+
 }  // namespace
 
 void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
@@ -47,8 +81,10 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
   const auto t0 = Clock::now();
   const double t_other0 = r.t_triangulation + r.t_invasion + r.t_forces;
   const bool follow = follow_fluid && s.retriangulate && s.fluid_update_displacement > 0.0;
-  std::vector<Vec3> anchor;
-  if (follow) anchor = c.state.position;
+  // Positions of the network's geometry (the anchor of the updates) and of its cells
+  std::vector<Vec3> anchor, built;
+  std::vector<std::uint8_t> moved;
+  if (follow) anchor = built = c.state.position;
   std::int64_t done = 0, next_check = std::min(s.equilibrium_check_interval, s.equilibrium_max_steps);
   bool converged = false;
   double ratio = 0.0, max_ratio = 0.0;
@@ -72,10 +108,13 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
     // Forces follow the grains: rebuild (forces only), transfer, re-evaluate, go on
     if (follow && done < s.equilibrium_max_steps &&
         max_relative_displacement(c.state.position, anchor, c.packing.radius) > s.fluid_update_displacement) {
-      retriangulate_stage(c, r, true);
+      if (!keep_cells(c, r, anchor, built, moved)) {
+        retriangulate_stage(c, r, true);
+        anchor = built = c.state.position;
+        ++r.network_rebuilds;
+      }
       fluid_forces_stage(c, r);
       ++r.network_updates;
-      anchor = c.state.position;
       continue;
     }
     if (at_check && done >= s.equilibrium_min_steps && ratio < s.equilibrium_tolerance &&

@@ -1,7 +1,8 @@
 // Stage 4 of a pressure step: the pore network of the moved packing (seed §2.2: "the mesh of
 // the triangulation was updated according to the particle movement"). Each new pore takes the
 // phase of the old pore that held its centre; reservoirs and trapping are re-evaluated at the
-// current pc. Also called forces-only (no throat radii) by the equilibration (stage 3).
+// current pc. Also called forces-only (no throat radii) by the equilibration (stage 3), which
+// between two such rebuilds moves the network's geometry with the grains (move_network_stage).
 #include <algorithm>
 
 #include "run_context.hpp"
@@ -63,6 +64,18 @@ void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
   c.net = std::move(next);
   c.textural_count = textural;
   r.t_invasion += seconds_since(t0);
+}
+
+bool move_network_stage(Context& c, StepRecord& r, const std::vector<Vec3>& geometry_position,
+                        const std::vector<std::uint8_t>& moved) {
+  const auto t0 = Clock::now();
+  Vec3 lo, hi;
+  network_box(c, lo, hi);
+  PoreNetworkSettings ps;
+  ps.wall_throat_radius = c.s.wall_throat_radius;
+  const bool kept = move_pore_network(c.net, geometry_position, c.packing.radius, lo, hi, moved, ps);
+  r.t_triangulation += seconds_since(t0);
+  return kept;
 }
 
 }  // namespace drilos::core::run

@@ -354,6 +354,99 @@ void validate_input(const std::vector<Vec3>& positions, const std::vector<double
   }
 }
 
+// Geometry of throat t from its vertices and its two pores' centres: length, and for an open
+// facet its area, normal (from pore 0 to pore 1), sphere sectors, meniscus shares and (with
+// radii) the inscribed and MS-P entry radii. Overwrites every field it owns, so a throat may
+// be recomputed in place after a move (a closed facet: area 0, sectors 0, normal e_z).
+void throat_geometry(PoreNetwork& net, std::int32_t t, const Context& ctx, bool with_radii) {
+  const PoreNetworkSettings& settings = ctx.settings;
+  const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, with_radii);
+  const Vec3 d = net.pore_centre[net.throat_pores[t][1]] - net.pore_centre[net.throat_pores[t][0]];
+  net.throat_length[t] = d.norm();
+  const bool factors = settings.compute_force_factors;
+  if (fg.closed) {
+    net.throat_area[t] = 0.0;
+    net.throat_normal[t] = Vec3::UnitZ();
+    net.throat_sector_area[t] = {0.0, 0.0, 0.0};
+    if (factors) net.throat_meniscus_area[t] = {0.0, 0.0, 0.0};
+    return;
+  }
+  net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
+  net.throat_area[t] = fg.area;
+  net.throat_sector_area[t] = fg.sector;
+  if (with_radii) {
+    const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
+                                                   settings.msp_rel_tolerance, settings.msp_max_iterations);
+    const auto& v = net.throat_vertex[t];
+    const bool wall = is_face_vertex(v[0]) || is_face_vertex(v[1]) || is_face_vertex(v[2]);
+    net.throat_radius[t] = radii_t.inscribed;
+    net.throat_entry_radius[t] =
+        wall && settings.wall_throat_radius == WallThroatRadius::inscribed ? radii_t.inscribed : radii_t.entry;
+  }
+  if (factors) {
+    net.throat_meniscus_area[t] = {0.0, 0.0, 0.0};
+    const double lsum = fg.line[0] + fg.line[1] + fg.line[2];
+    if (lsum > 0.0)
+      for (int k = 0; k < 3; ++k)
+        if (!is_face_vertex(net.throat_vertex[t][k]))
+          net.throat_meniscus_area[t][k] = fg.area * fg.line[k] / lsum;
+  }
+}
+
+// Force factors of pore p: Σ over its facets through each sphere of (sector area) × (outward
+// normal). Throat facets reuse the throat's geometry, so both sides cancel exactly; facets
+// towards a non-pore cell (outside the box closure) are computed here.
+void pore_force_factors(PoreNetwork& net, std::int32_t p, const Context& ctx) {
+  const auto& ids = net.pore_vertex[p];
+  auto slot_of = [&](std::int32_t id) {
+    for (int s = 0; s < 4; ++s)
+      if (ids[s] == id) return s;
+    return -1;
+  };
+  auto& ff = net.pore_force_factor[p];
+  ff = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  for (int j = 0; j < 4; ++j) {
+    const std::int32_t t = net.pore_facet_throat[p][j];
+    if (t >= 0) {
+      const Vec3 nout = net.throat_pores[t][0] == p ? net.throat_normal[t] : Vec3(-net.throat_normal[t]);
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t id = net.throat_vertex[t][k];
+        if (!is_face_vertex(id)) ff[slot_of(id)] += net.throat_sector_area[t][k] * nout;
+      }
+      continue;
+    }
+    const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
+    const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
+    const FacetGeom fg = facet_geometry(fids, ctx, false);
+    if (fg.closed) continue;
+    Vec3 nout = fg.normal;
+    if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
+    for (int k = 0; k < 3; ++k)
+      if (!is_face_vertex(fids[k])) ff[slot[k]] += fg.sector[k] * nout;
+  }
+}
+
+// The six box faces as walls, and the fictitious sphere centre of each (build and move).
+Context make_context(const std::vector<Vec3>& positions, const std::vector<double>& radii, const Vec3& box_lo,
+                     const Vec3& box_hi, const PoreNetworkSettings& settings) {
+  Context ctx{&positions, &radii, {}, settings};
+  for (int f = 0; f < 6; ++f) {
+    const int axis = f / 2;
+    const bool is_min = (f % 2) == 0;
+    ctx.wall[f] = Wall{axis, is_min ? box_lo[axis] : box_hi[axis], is_min ? 1.0 : -1.0};
+  }
+  return ctx;
+}
+double fictitious_radius(const Vec3& box_lo, const Vec3& box_hi, const PoreNetworkSettings& settings) {
+  return settings.fictitious_radius_factor * (box_hi - box_lo).maxCoeff();
+}
+Vec3 fictitious_centre(const Context& ctx, int f, const Vec3& box_lo, const Vec3& box_hi, double rf) {
+  Vec3 c = 0.5 * (box_lo + box_hi);
+  c[ctx.wall[f].axis] = ctx.wall[f].pos;
+  c += rf * ctx.wall[f].outward();
+  return c;
+}
+
 }  // namespace
 
 PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::vector<double>& radii,
@@ -364,12 +457,7 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   net.n_particles = n;
   net.box_lo = box_lo;
   net.box_hi = box_hi;
-  Context ctx{&positions, &radii, {}, settings};
-  for (int f = 0; f < 6; ++f) {
-    const int axis = f / 2;
-    const bool is_min = (f % 2) == 0;
-    ctx.wall[f] = Wall{axis, is_min ? box_lo[axis] : box_hi[axis], is_min ? 1.0 : -1.0};
-  }
+  const Context ctx = make_context(positions, radii, box_lo, box_hi, settings);
 
   // Triangulate: spheres (weight r²) and the six fictitious spheres closing the box
   using Clock = std::chrono::steady_clock;
@@ -383,13 +471,9 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
       const Vec3& p = positions[i];
       pts.emplace_back(WPoint(BPoint(p.x(), p.y(), p.z()), radii[i] * radii[i]), i);
     }
-    const Vec3 size = box_hi - box_lo;
-    const double rf = settings.fictitious_radius_factor * size.maxCoeff();
-    const Vec3 mid = 0.5 * (box_lo + box_hi);
+    const double rf = fictitious_radius(box_lo, box_hi, settings);
     for (int f = 0; f < 6; ++f) {
-      Vec3 c = mid;
-      c[ctx.wall[f].axis] = ctx.wall[f].pos;
-      c += rf * ctx.wall[f].outward();
+      const Vec3 c = fictitious_centre(ctx, f, box_lo, box_hi, rf);
       pts.emplace_back(WPoint(BPoint(c.x(), c.y(), c.z()), rf * rf), face_vertex_id(f));
     }
     tri->rt.insert(pts.begin(), pts.end());
@@ -492,14 +576,15 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
       if (c->neighbor(i)->info() > p) facets.emplace_back(c, i);
   }
   // Facet j of pore p (opposite its vertex j) -> throat, -1 towards a non-pore
-  std::vector<std::array<std::int32_t, 4>> pore_facet_throat(n_pores, {-1, -1, -1, -1});
+  auto& pore_facet_throat = net.pore_facet_throat;
+  pore_facet_throat.assign(n_pores, {-1, -1, -1, -1});
   for (std::int32_t t = 0; t < static_cast<std::int32_t>(facets.size()); ++t) {
     const auto [c, i] = facets[t];
     const auto nb = c->neighbor(i);
     pore_facet_throat[c->info()][i] = t;
     pore_facet_throat[nb->info()][nb->index(c)] = t;
   }
-  std::vector<std::array<double, 3>> throat_sector(facets.size(), {0.0, 0.0, 0.0});
+  net.throat_sector_area.assign(facets.size(), {0.0, 0.0, 0.0});
   const auto n_throats = static_cast<std::int32_t>(facets.size());
   net.throat_pores.resize(n_throats);
   net.throat_vertex.resize(n_throats);
@@ -519,65 +604,14 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
                             c->vertex((i + 3) % 4)->info()};
   }
 #pragma omp parallel for schedule(dynamic, 256) if (par)
-  for (std::int32_t t = 0; t < n_throats; ++t) {
-    const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, with_radii);
-    const Vec3 d = net.pore_centre[net.throat_pores[t][1]] - net.pore_centre[net.throat_pores[t][0]];
-    net.throat_length[t] = d.norm();
-    if (fg.closed) continue;
-    net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
-    net.throat_area[t] = fg.area;
-    throat_sector[t] = fg.sector;
-    if (with_radii) {
-      const auto radii_t = pore_detail::throat_radii(fg.circle_centre, fg.circle_radius,
-                                                     settings.msp_rel_tolerance, settings.msp_max_iterations);
-      const auto& v = net.throat_vertex[t];
-      const bool wall = is_face_vertex(v[0]) || is_face_vertex(v[1]) || is_face_vertex(v[2]);
-      net.throat_radius[t] = radii_t.inscribed;
-      net.throat_entry_radius[t] =
-          wall && settings.wall_throat_radius == WallThroatRadius::inscribed ? radii_t.inscribed : radii_t.entry;
-    }
-    if (settings.compute_force_factors) {
-      const double lsum = fg.line[0] + fg.line[1] + fg.line[2];
-      if (lsum > 0.0)
-        for (int k = 0; k < 3; ++k)
-          if (!is_face_vertex(net.throat_vertex[t][k]))
-            net.throat_meniscus_area[t][k] = fg.area * fg.line[k] / lsum;
-    }
-  }
+  for (std::int32_t t = 0; t < n_throats; ++t) throat_geometry(net, t, ctx, with_radii);
 
   // Force factors: Σ over the pore's facets through each sphere of (sector area) × (outward
   // normal); throat facets reuse the throat's geometry, so both sides cancel exactly
   if (settings.compute_force_factors) {
-    net.pore_force_factor.assign(n_pores, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
+    net.pore_force_factor.resize(n_pores);
 #pragma omp parallel for schedule(static) if (par)
-    for (std::int32_t p = 0; p < n_pores; ++p) {
-      const auto& ids = net.pore_vertex[p];
-      auto slot_of = [&](std::int32_t id) {
-        for (int s = 0; s < 4; ++s)
-          if (ids[s] == id) return s;
-        return -1;
-      };
-      for (int j = 0; j < 4; ++j) {
-        const std::int32_t t = pore_facet_throat[p][j];
-        if (t >= 0) {
-          const Vec3 nout = net.throat_pores[t][0] == p ? net.throat_normal[t] : Vec3(-net.throat_normal[t]);
-          for (int k = 0; k < 3; ++k) {
-            const std::int32_t id = net.throat_vertex[t][k];
-            if (!is_face_vertex(id)) net.pore_force_factor[p][slot_of(id)] += throat_sector[t][k] * nout;
-          }
-          continue;
-        }
-        // A facet towards a non-pore cell (outside the box closure)
-        const std::array<int, 3> slot = {(j + 1) % 4, (j + 2) % 4, (j + 3) % 4};
-        const std::array<std::int32_t, 3> fids = {ids[slot[0]], ids[slot[1]], ids[slot[2]]};
-        const FacetGeom fg = facet_geometry(fids, ctx, false);
-        if (fg.closed) continue;
-        Vec3 nout = fg.normal;
-        if (nout.dot(fg.point - net.pore_centre[p]) < 0.0) nout = -nout;
-        for (int k = 0; k < 3; ++k)
-          if (!is_face_vertex(fids[k])) net.pore_force_factor[p][slot[k]] += fg.sector[k] * nout;
-      }
-    }
+    for (std::int32_t p = 0; p < n_pores; ++p) pore_force_factors(net, p, ctx);
   }
   net.timings.throat_geometry = seconds_since(t_stage);
   // CSR adjacency pore -> throats
@@ -594,6 +628,99 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
   }
   net.triangulation = std::move(tri);
   return net;
+}
+
+bool move_pore_network(PoreNetwork& net, const std::vector<Vec3>& positions, const std::vector<double>& radii,
+                       const Vec3& box_lo, const Vec3& box_hi, const std::vector<std::uint8_t>& moved,
+                       const PoreNetworkSettings& settings) {
+  const std::string where = "move_pore_network";
+  const auto n = static_cast<std::size_t>(net.n_particles);
+  if (positions.size() != n || radii.size() != n || moved.size() != n)
+    fail("", where, std::to_string(positions.size()) + " positions, " + std::to_string(radii.size()) + " radii, " +
+         std::to_string(moved.size()) + " moved flags", std::to_string(n) + " of each (the network's particles)");
+  if (!settings.compute_force_factors || net.pore_force_factor.size() != net.pore_vertex.size() ||
+      net.pore_facet_throat.size() != net.pore_vertex.size())
+    fail("", where, "a network without force factors", "one built with compute_force_factors");
+  for (int a = 0; a < 3; ++a)
+    if (!(box_hi[a] > box_lo[a])) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a)
+      if (!(positions[i][a] >= box_lo[a] && positions[i][a] <= box_hi[a])) return false;  // left the box
+  const Context ctx = make_context(positions, radii, box_lo, box_hi, settings);
+  // Box faces that moved: their pores are recomputed like those of a moved particle
+  std::array<bool, 6> face_moved{};
+  for (int f = 0; f < 6; ++f)
+    face_moved[f] = ctx.wall[f].pos != (f % 2 == 0 ? net.box_lo : net.box_hi)[f / 2];
+  const double rf = fictitious_radius(box_lo, box_hi, settings);
+  std::array<BPoint, 6> fict;
+  for (int f = 0; f < 6; ++f) {
+    const Vec3 c = fictitious_centre(ctx, f, box_lo, box_hi, rf);
+    fict[f] = BPoint(c.x(), c.y(), c.z());
+  }
+  auto point_of = [&](std::int32_t id) {
+    if (is_face_vertex(id)) return fict[face_of_vertex(id)];
+    const Vec3& x = positions[id];
+    return BPoint(x.x(), x.y(), x.z());
+  };
+  auto affected = [&](const std::array<std::int32_t, 4>& ids) {
+    for (const auto id : ids)
+      if (is_face_vertex(id) ? face_moved[face_of_vertex(id)] : moved[id] != 0) return true;
+    return false;
+  };
+  // Every pore cell must stay positively oriented (exact predicate; CGAL's cells are), else
+  // the cells no longer tile the box and the caller triangulates afresh. Checked on all
+  // pores, not only the affected ones: a cell may turn over under moves below its
+  // vertices' thresholds only if it is flat, and such a sliver is where a flip would go.
+  const auto n_pores = net.n_pores();
+  bool valid = true;
+#pragma omp parallel for schedule(static) reduction(&& : valid) if (n_pores > 100000)
+  for (std::int32_t p = 0; p < n_pores; ++p) {
+    const auto& ids = net.pore_vertex[p];
+    valid = valid && CGAL::orientation(point_of(ids[0]), point_of(ids[1]), point_of(ids[2]), point_of(ids[3])) ==
+                         CGAL::POSITIVE;
+  }
+  if (!valid) return false;
+
+  // The moved network has the sizes of no position: mark them absent, as a forces-only build
+  if (net.has_pore_sizes) {
+    std::fill(net.pore_volume.begin(), net.pore_volume.end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(net.pore_radius.begin(), net.pore_radius.end(), std::numeric_limits<double>::quiet_NaN());
+    net.has_pore_sizes = false;
+  }
+  if (net.has_throat_radii) {
+    std::fill(net.throat_radius.begin(), net.throat_radius.end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(net.throat_entry_radius.begin(), net.throat_entry_radius.end(), std::numeric_limits<double>::quiet_NaN());
+    net.has_throat_radii = false;
+  }
+  net.box_lo = box_lo;
+  net.box_hi = box_hi;
+  net.moved = true;
+
+  // Pores with a moved vertex, then every throat of theirs (a throat's normal and length
+  // follow its pores' centres), then the force factors of those pores
+  std::vector<std::int32_t> pores, throats;
+  std::vector<std::uint8_t> pore_hit(static_cast<std::size_t>(n_pores), 0);
+  for (std::int32_t p = 0; p < n_pores; ++p)
+    if (affected(net.pore_vertex[p])) {
+      pore_hit[p] = 1;
+      pores.push_back(p);
+    }
+  for (std::int32_t t = 0; t < net.n_throats(); ++t)
+    if (pore_hit[net.throat_pores[t][0]] || pore_hit[net.throat_pores[t][1]]) throats.push_back(t);
+  const auto np = static_cast<std::int64_t>(pores.size()), nt = static_cast<std::int64_t>(throats.size());
+  const bool par = settings.parallel_geometry;
+#pragma omp parallel for schedule(static) if (par && np > 20000)
+  for (std::int64_t k = 0; k < np; ++k) {
+    const std::int32_t p = pores[k];
+    const PoreGeom g = pore_geometry_of(net.pore_vertex[p], ctx, false);
+    net.pore_centre[p] = g.centre;
+    net.pore_wall_area[p] = g.wall_area;
+  }
+#pragma omp parallel for schedule(dynamic, 256) if (par && nt > 20000)
+  for (std::int64_t k = 0; k < nt; ++k) throat_geometry(net, throats[k], ctx, false);
+#pragma omp parallel for schedule(static) if (par && np > 20000)
+  for (std::int64_t k = 0; k < np; ++k) pore_force_factors(net, pores[k], ctx);
+  return true;
 }
 
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point) {
@@ -684,6 +811,10 @@ std::vector<std::int32_t> locate_pore_centres(const PoreNetwork& network, const 
     const auto& ids = new_net.pore_vertex[i];
     RT::Cell_handle hint;
     const std::int32_t o = old_pore.find(ids);
+    if (o >= 0 && network.moved) {
+      out[i] = o;  // the same four grains: the same pore (its cell was moved off the triangulation)
+      continue;
+    }
     if (o >= 0 && static_cast<std::size_t>(o) < pc.size()) {
       hint = pc[static_cast<std::size_t>(o)];
     } else {

@@ -437,6 +437,39 @@ TEST(FluidForcesFollowGrains, ZeroDisplacementKeepsTheForcesOfTheStep) {
   const RunResult r = run_drainage(p, s);
   for (const auto& st : r.steps) EXPECT_EQ(st.network_updates, 0) << "pc " << st.pc;
 }
+TEST(FluidForcesFollowGrains, KeptCellsGiveTheCurveOfFreshTriangulationsWithFewerRebuilds) {
+  // The bonded sample of the fixture below drained with every forces update triangulated
+  // afresh (fluid_retriangulate_displacement = 0, phases transferred each time) and with the
+  // cells kept and moved with the grains (the default): the same strain and saturation
+  // curve to within a few per cent of its range, at a fraction of the triangulations.
+  const Packing p = small_packing();
+  SimulationSettings fresh = coupled_settings();
+  fresh.fluid_retriangulate_displacement = 0.0;
+  const SimulationSettings kept = coupled_settings();
+  ASSERT_GT(kept.fluid_retriangulate_displacement, 0.0);  // the default
+  const RunResult a = run_drainage(p, fresh), b = run_drainage(p, kept);
+  ASSERT_TRUE(a.completed && b.completed);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  std::int64_t updates_a = 0, rebuilds_a = 0, updates_b = 0, rebuilds_b = 0;
+  double range = 0.0;
+  for (const auto& st : a.steps) range = std::max(range, std::abs(st.strain));
+  ASSERT_GT(range, 1e-4);
+  for (std::size_t k = 0; k < a.steps.size(); ++k) {
+    EXPECT_EQ(a.steps[k].network_rebuilds, a.steps[k].network_updates) << "pc " << a.steps[k].pc;
+    EXPECT_LE(b.steps[k].network_rebuilds, b.steps[k].network_updates) << "pc " << b.steps[k].pc;
+    updates_a += a.steps[k].network_updates;
+    rebuilds_a += a.steps[k].network_rebuilds;
+    updates_b += b.steps[k].network_updates;
+    rebuilds_b += b.steps[k].network_rebuilds;
+    // (measured: strain 4.2 % of the range at most, at 4.4 kPa; saturation 1e-3)
+    EXPECT_NEAR(b.steps[k].strain, a.steps[k].strain, 0.08 * range) << "pc " << a.steps[k].pc;
+    EXPECT_NEAR(b.steps[k].saturation, a.steps[k].saturation, 0.01) << "pc " << a.steps[k].pc;
+  }
+  EXPECT_GT(updates_a, 0);
+  EXPECT_GT(updates_b, 0);
+  EXPECT_LT(rebuilds_b, rebuilds_a / 2);
+}
+
 TEST_F(CoupledDrainage, TrappedWaterNeverDrains) { EXPECT_EQ(watch_->violations, 0); }
 
 TEST_F(CoupledDrainage, IsDeterministic) {

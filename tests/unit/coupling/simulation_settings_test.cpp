@@ -159,6 +159,19 @@ TEST(SimulationSettings, PlasticContactsDefaultElasticAndRejectARatioBelowOne) {
   EXPECT_NE(e.find("0.5"), std::string::npos) << e;
 }
 
+TEST(SimulationSettings, KeptCellsByDefaultAndBadDisplacementsNamed) {
+  const SimulationSettings s = parse("");
+  EXPECT_DOUBLE_EQ(s.fluid_retriangulate_displacement, 0.5);
+  EXPECT_DOUBLE_EQ(s.fluid_geometry_tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(parse("[drainage]\nfluid_retriangulate_displacement = 0\n").fluid_retriangulate_displacement, 0.0);
+  std::string e = error_of("[drainage]\nfluid_retriangulate_displacement = -0.5\n");
+  EXPECT_NE(e.find("fluid_retriangulate_displacement"), std::string::npos) << e;
+  EXPECT_NE(e.find("-0.5"), std::string::npos) << e;
+  e = error_of("[drainage]\nfluid_geometry_tolerance = 0.2\n");  // above the update displacement, 0.1
+  EXPECT_NE(e.find("fluid_geometry_tolerance"), std::string::npos) << e;
+  EXPECT_NE(e.find("below fluid_update_displacement"), std::string::npos) << e;
+}
+
 TEST(SimulationSettings, TomlTextRoundTrips) {
   SimulationSettings s;
   s.drainage.pc_steps = {10.0, 20.5, 40.0};
@@ -174,6 +187,8 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   s.textural.enabled = true;
   s.textural.fine_diameter_m = 2.5e-5;
   s.dem.unloading_stiffness_ratio = 7.5;
+  s.fluid_retriangulate_displacement = 0.25;
+  s.fluid_geometry_tolerance = 0.01;
   const std::string text = drilos::core::settings_toml(s);
   const SimulationSettings back = parse(text);
   EXPECT_EQ(drilos::core::settings_toml(back), text);
@@ -183,6 +198,8 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   EXPECT_TRUE(back.textural.enabled);
   EXPECT_DOUBLE_EQ(back.textural.fine_diameter_m, 2.5e-5);
   EXPECT_DOUBLE_EQ(back.dem.unloading_stiffness_ratio, 7.5);
+  EXPECT_DOUBLE_EQ(back.fluid_retriangulate_displacement, 0.25);
+  EXPECT_DOUBLE_EQ(back.fluid_geometry_tolerance, 0.01);
   ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
   EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
 }

@@ -88,6 +88,18 @@ struct SimulationSettings {
   // per pressure step, as in the paper.
   // 0: forces constant through the equilibration (the paper's scheme).
   double fluid_update_displacement = 0.1;
+  // Such an update keeps the network's cells while it can (move_pore_network): the geometry
+  // moves with the grains and the phases stay in their pores; the network is triangulated
+  // afresh (and the phases transferred) only when a grain has moved more than this fraction
+  // of its radius since the last triangulation, or a cell turned over [-]. The full network
+  // of each pressure step (throat radii for the invasion) is always a fresh triangulation.
+  // 0: every update is a fresh triangulation (the scheme before session 10, bit for bit).
+  double fluid_retriangulate_displacement = 0.5;
+  // ... and at a kept-cell update only the pores of grains that moved more than this fraction
+  // of their radius since their geometry was computed are recomputed; the others keep the
+  // geometry of their last position [-] (< fluid_update_displacement; 0: every grain that
+  // moved at all).
+  double fluid_geometry_tolerance = 0.02;
   LateralBoundary lateral = LateralBoundary::kFixed;
   bool rigid = false;          // particles fixed: invasion only
   bool settle = true;          // equilibrate under gravity at pc = 0 before the first step (h0 after it)
@@ -180,7 +192,8 @@ struct StepRecord {
   bool converged = true;           // false: hit the step cap
   double unbalanced_ratio = 0.0;   // [-] at the end of the step
   double max_force_ratio = 0.0;    // [-] largest particle resultant / mean contact force, at the end
-  std::int64_t network_updates = 0;  // pore networks rebuilt during the equilibration (forces re-evaluated)
+  std::int64_t network_updates = 0;  // fluid-force updates during the equilibration (network moved or rebuilt)
+  std::int64_t network_rebuilds = 0; // ... of them on a fresh triangulation (the others kept the cells)
   std::int64_t n_invaded = 0;      // pores drained at this step
   std::int64_t n_trapped_water = 0;  // trapped water pores after the step
   std::int64_t n_textural_pores = 0;    // pores of the step's network with textural radii

@@ -108,11 +108,15 @@ struct PoreNetwork {
   std::vector<double> throat_area;          // [m²] void area of the facet (≥ 0)
   std::vector<Vec3> throat_normal;          // unit normal, from throat_pores[0] to [1]
   std::vector<double> throat_length;        // [m] distance between the two pore centres
+  std::vector<std::array<double, 3>> throat_sector_area;  // [m²] sphere sector of each vertex in the facet (0: face)
 
   // CSR adjacency pore -> throats: throats of pore p are
   // pore_throat[pore_throat_offset[p] .. pore_throat_offset[p+1]).
   std::vector<std::int32_t> pore_throat_offset;  // n_pores + 1
   std::vector<std::int32_t> pore_throat;
+  // Throat across facet j of pore p (the facet opposite pore_vertex[p][j]), -1 towards a cell
+  // that is not a pore.
+  std::vector<std::array<std::int32_t, 4>> pore_facet_throat;
 
   // Fluid force factors (compute_force_factors), see pressure_forces / meniscus_forces.
   // Force on the particle pore_vertex[p][v] from a uniform pressure P in pore p is
@@ -138,6 +142,9 @@ struct PoreNetwork {
 
   // The kept triangulation (point location); shared and immutable, so copies are cheap.
   std::shared_ptr<const detail::Triangulation> triangulation;
+  // The geometry was moved off the triangulation's points (move_pore_network): the cells are
+  // those of the positions the network was built at, the geometry that of later positions.
+  bool moved = false;
 
   std::int32_t n_pores() const { return static_cast<std::int32_t>(pore_volume.size()); }
   std::int32_t n_throats() const { return static_cast<std::int32_t>(throat_radius.size()); }
@@ -155,6 +162,25 @@ struct PoreNetwork {
 PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::vector<double>& radii,
                                const Vec3& box_lo, const Vec3& box_hi,
                                const PoreNetworkSettings& settings = {});
+
+// Moves a network to new positions keeping its cells: the same pores and throats, numbered
+// and connected as before, with the geometry the fluid forces read (pore centres and wall
+// areas, throat areas, normals, lengths, sectors and meniscus shares, force factors)
+// recomputed from `positions` for every pore with a vertex flagged in `moved` (or on a box
+// face that moved) and for each of those pores' throats; the rest is kept as it was, so the
+// result is bit for bit that of flagging every particle whose position changed. The cells,
+// made for the positions of the build, are in general no longer the regular triangulation of
+// the new positions, but they still tile the box while each keeps its orientation: returns
+// false, with the network untouched, when a pore cell is no longer positively oriented
+// (exact predicate) or a centre is outside the box; the caller then builds afresh. Like a
+// forces-only build, the moved network has no pore sizes or throat radii (NaN; invade()
+// refuses it); a phase transfer from it gives each new pore with the same four vertices as
+// one of its pores that pore's phase, and locates the others in its triangulation, whose
+// points are those of the build. Throws drilos::Error on sizes that are not the network's
+// or a network without force factors.
+bool move_pore_network(PoreNetwork& network, const std::vector<Vec3>& positions, const std::vector<double>& radii,
+                       const Vec3& box_lo, const Vec3& box_hi, const std::vector<std::uint8_t>& moved,
+                       const PoreNetworkSettings& settings = {});
 
 // The pore whose triangulation cell contains `point`, -1 if none (outside the box closure).
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point);
