@@ -2,8 +2,8 @@
 // polydisperse packing over 150 pc steps, time split into triangulation, pore geometry,
 // throat geometry with MS-P entry pressures, invasion, fluid forces and phase transfer;
 // the per-step re-meshing of the coupled loop (full rebuilds, and rebuilds for the fluid
-// forces only, without throat radii, as during an equilibration); triangulation of 10⁴ and
-// 10⁵ spheres.
+// forces only, without throat radii, as during an equilibration) and the kept-cell moves that
+// replace most of the latter (move_pore_network); triangulation of 10⁴ and 10⁵ spheres.
 //   OMP_NUM_THREADS=1 build/release/tests/bench/bench_pore [n_big_max]
 // Times are process CPU seconds (the work; robust on a shared machine) and wall seconds.
 // Target (issue 3): the coupled 1000-sphere / 150-step / 1000-DEM-step run ≥ 10× faster than
@@ -128,6 +128,38 @@ int main(int argc, char** argv) {
               1e3 * (rebuild.cpu + transfer.cpu) / n_steps, 1e3 * (lean.rebuild.cpu + lean.transfer.cpu) / n_steps);
   std::printf("    pore-network share of a coupled run    %8.4f CPU s = %.1f %% of the %.1f s target (115 s / 10)\n",
               share_cpu, 100.0 * share_cpu / target_total_s, target_total_s);
+
+  // (b2) The equilibration's alternative to a forces-only rebuild: the cells kept and their
+  // geometry moved (move_pore_network), with every grain moved as above, and with 1 % of
+  // the grains moved (a few loose grains, the usual trigger); a refused move (a cell
+  // turned over) falls back to a forces-only rebuild, counted
+  auto moves = [&](int every) {
+    PoreNetworkSettings ns;
+    auto cur = build_pore_network(pk.position, pk.radius, pk.box_lo, pk.box_hi);
+    drilos::Rng rng(2);
+    auto pos = pk.position;
+    std::vector<std::uint8_t> moved(pos.size(), 0);
+    Acc acc;
+    int refused = 0;
+    for (int step = 0; step < n_steps; ++step) {
+      for (std::size_t i = 0; i < pos.size(); ++i) {
+        moved[i] = i % static_cast<std::size_t>(every) == 0;
+        if (!moved[i]) continue;
+        for (int k = 0; k < 3; ++k)
+          pos[i][k] = std::clamp(pos[i][k] + 1e-3 * pk.radius[i] * rng.uniform(-1, 1), pk.box_lo[k], pk.box_hi[k]);
+      }
+      Timer t1;
+      if (!move_pore_network(cur, pos, pk.radius, pk.box_lo, pk.box_hi, moved, ns)) {
+        ++refused;
+        cur = build_pore_network(pos, pk.radius, pk.box_lo, pk.box_hi, forces_only);
+      }
+      acc.add(t1);
+    }
+    std::printf("    kept cells, %3d %% of the grains moved   %8.4f  %8.4f  (%.2f ms CPU per update; %d refused -> rebuilt)\n",
+                100 / every, acc.cpu, acc.wall, 1e3 * acc.cpu / n_steps, refused);
+  };
+  moves(1);
+  moves(100);
 
   // (c) Build time of larger packings
   for (const long n : {10000L, 100000L}) {
