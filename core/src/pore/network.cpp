@@ -358,7 +358,10 @@ void validate_input(const std::vector<Vec3>& positions, const std::vector<double
 // facet its area, normal (from pore 0 to pore 1), sphere sectors, meniscus shares and (with
 // radii) the inscribed and MS-P entry radii. Overwrites every field it owns, so a throat may
 // be recomputed in place after a move (a closed facet: area 0, sectors 0, normal e_z).
-void throat_geometry(PoreNetwork& net, std::int32_t t, const Context& ctx, bool with_radii) {
+// keep_side (a move): the normal keeps the side of the one it replaces instead of following
+// the pore centres, so that it stays consistent with the force factors of a neighbour pore
+// that is not recomputed (a centre crosses the facet exactly when a sliver turns over).
+void throat_geometry(PoreNetwork& net, std::int32_t t, const Context& ctx, bool with_radii, bool keep_side = false) {
   const PoreNetworkSettings& settings = ctx.settings;
   const FacetGeom fg = facet_geometry(net.throat_vertex[t], ctx, with_radii);
   const Vec3 d = net.pore_centre[net.throat_pores[t][1]] - net.pore_centre[net.throat_pores[t][0]];
@@ -371,7 +374,8 @@ void throat_geometry(PoreNetwork& net, std::int32_t t, const Context& ctx, bool 
     if (factors) net.throat_meniscus_area[t] = {0.0, 0.0, 0.0};
     return;
   }
-  net.throat_normal[t] = fg.normal.dot(d) < 0.0 ? Vec3(-fg.normal) : fg.normal;
+  const Vec3 side = keep_side ? net.throat_normal[t] : d;
+  net.throat_normal[t] = fg.normal.dot(side) < 0.0 ? Vec3(-fg.normal) : fg.normal;
   net.throat_area[t] = fg.area;
   net.throat_sector_area[t] = fg.sector;
   if (with_radii) {
@@ -671,15 +675,31 @@ bool move_pore_network(PoreNetwork& net, const std::vector<Vec3>& positions, con
   // the cells no longer tile the box and the caller triangulates afresh. Checked on all
   // pores, not only the affected ones: a cell may turn over under moves below its
   // vertices' thresholds only if it is flat, and such a sliver is where a flip would go.
+  // A sliver of four particles may turn over by move_flip_tolerance (pore_network.hpp)
+  auto flip_within_tolerance = [&](const std::array<std::int32_t, 4>& ids) {
+    if (!(settings.move_flip_tolerance > 0.0)) return false;
+    for (const auto id : ids)
+      if (is_face_vertex(id)) return false;
+    const Vec3 &a = positions[ids[0]], &b = positions[ids[1]], &c = positions[ids[2]], &d = positions[ids[3]];
+    double L2 = 0.0;
+    for (const Vec3& e : {Vec3(b - a), Vec3(c - a), Vec3(d - a), Vec3(c - b), Vec3(d - b), Vec3(d - c)})
+      L2 = std::max(L2, e.squaredNorm());
+    const double six_v = (b - a).dot((c - a).cross(d - a));
+    return six_v >= -settings.move_flip_tolerance * L2 * std::sqrt(L2);
+  };
   const auto n_pores = net.n_pores();
   bool valid = true;
-#pragma omp parallel for schedule(static) reduction(&& : valid) if (n_pores > 100000)
+  std::int32_t turned = 0;
+#pragma omp parallel for schedule(static) reduction(&& : valid) reduction(+ : turned) if (n_pores > 100000)
   for (std::int32_t p = 0; p < n_pores; ++p) {
     const auto& ids = net.pore_vertex[p];
-    valid = valid && CGAL::orientation(point_of(ids[0]), point_of(ids[1]), point_of(ids[2]), point_of(ids[3])) ==
-                         CGAL::POSITIVE;
+    if (CGAL::orientation(point_of(ids[0]), point_of(ids[1]), point_of(ids[2]), point_of(ids[3])) == CGAL::POSITIVE)
+      continue;
+    if (flip_within_tolerance(ids)) ++turned;
+    else valid = false;
   }
   if (!valid) return false;
+  net.n_turned_cells = turned;
 
   // The moved network has the sizes of no position: mark them absent, as a forces-only build
   if (net.has_pore_sizes) {
@@ -717,7 +737,7 @@ bool move_pore_network(PoreNetwork& net, const std::vector<Vec3>& positions, con
     net.pore_wall_area[p] = g.wall_area;
   }
 #pragma omp parallel for schedule(dynamic, 256) if (par && nt > 20000)
-  for (std::int64_t k = 0; k < nt; ++k) throat_geometry(net, throats[k], ctx, false);
+  for (std::int64_t k = 0; k < nt; ++k) throat_geometry(net, throats[k], ctx, false, true);
 #pragma omp parallel for schedule(static) if (par && np > 20000)
   for (std::int64_t k = 0; k < np; ++k) pore_force_factors(net, pores[k], ctx);
   return true;

@@ -9,6 +9,8 @@
 #include <numbers>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "../../support/random_packing.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/core/drainage.hpp"
@@ -240,4 +242,54 @@ TEST(MovedPoreNetwork, APhaseTransferGivesEachPoreOfTheSameFourGrainsItsPhase) {
   }
   EXPECT_GT(same, fresh.n_pores() * 9 / 10);
   EXPECT_GT(other, 0);  // moves of 0.15 R flip some cells: the walk serves those
+}
+
+TEST(MovedPoreNetwork, ASliverTurnedOverWithinTheToleranceIsKeptAndStillBalanced) {
+  // The flattest interior cell of the packing (four nearly co-spherical centres): one vertex
+  // pushed through the plane of the other three until 6V = −0.5 × tolerance × L³. Kept
+  // (counted as turned) with the default tolerance, refused with none; a uniform pressure
+  // still gives no net force on any grain.
+  const auto& pk = packing();
+  const PoreNetwork ref = built();
+  std::int32_t flat = -1;
+  double flat_rel = 1.0;
+  for (std::int32_t p = 0; p < ref.n_pores(); ++p) {
+    const auto& v = ref.pore_vertex[p];
+    if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[3] < 0) continue;
+    const Vec3 &a = pk.position[v[0]], &b = pk.position[v[1]], &c = pk.position[v[2]], &d = pk.position[v[3]];
+    double L = 0.0;
+    for (const Vec3& e : {Vec3(b - a), Vec3(c - a), Vec3(d - a), Vec3(c - b), Vec3(d - b), Vec3(d - c)}) L = std::max(L, e.norm());
+    const double rel = (b - a).dot((c - a).cross(d - a)) / (L * L * L);
+    ASSERT_GT(rel, 0.0) << "pore " << p;  // CGAL's cells are positively oriented
+    if (rel < flat_rel) { flat_rel = rel; flat = p; }
+  }
+  ASSERT_GE(flat, 0);
+  ASSERT_LT(flat_rel, 0.05);  // a sliver
+  const auto v = ref.pore_vertex[flat];
+  const Vec3 &a = pk.position[v[0]], &b = pk.position[v[1]], &c = pk.position[v[2]];
+  const Vec3 n = (b - a).cross(c - a).normalized();  // d lies on its positive side
+  std::vector<Vec3> x = pk.position;
+  double L = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) L = std::max(L, (pk.position[v[i]] - pk.position[v[j]]).norm());
+  const double tol = PoreNetworkSettings{}.move_flip_tolerance;
+  ASSERT_GT(tol, 0.0);
+  // 6V = |(b−a)×(c−a)| × height of d: choose the height that gives −tol/2 × L³
+  const double area2 = (b - a).cross(c - a).norm();
+  const double h = (x[v[3]] - a).dot(n), h_new = -0.5 * tol * L * L * L / area2;
+  x[v[3]] += (h_new - h) * n;
+  std::vector<std::uint8_t> moved(x.size(), 0);
+  moved[v[3]] = 1;
+  PoreNetworkSettings strict;
+  strict.move_flip_tolerance = 0.0;
+  PoreNetwork refused = ref;
+  EXPECT_FALSE(move_pore_network(refused, x, pk.radius, pk.box_lo, pk.box_hi, moved, strict));
+  PoreNetwork kept = ref;
+  ASSERT_TRUE(move_pore_network(kept, x, pk.radius, pk.box_lo, pk.box_hi, moved));
+  EXPECT_GE(kept.n_turned_cells, 1);
+  expect_uniform_pressure_balanced(kept, pk.radius, pk.box_lo, pk.box_hi);
+  // Pushed three times as far, beyond the tolerance: refused
+  x[v[3]] += 2.0 * h_new * n;
+  PoreNetwork far = ref;
+  EXPECT_FALSE(move_pore_network(far, x, pk.radius, pk.box_lo, pk.box_hi, moved));
 }

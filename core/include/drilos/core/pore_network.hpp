@@ -78,6 +78,14 @@ struct PoreNetworkSettings {
   bool compute_pore_sizes = true;
   // OpenMP over pores/throats for the geometry (results do not depend on the thread count).
   bool parallel_geometry = true;
+  // move_pore_network: a cell of four particles may turn over by at most this much, as a
+  // signed volume 6V ≥ −move_flip_tolerance × (its longest edge)³ [-] (a regular tetrahedron
+  // has 6V = 0.71 L³). The regular triangulation of a packing is full of slivers (four nearly
+  // co-spherical centres, 6V of 1e-3 L³ and less) that turn over under the smallest moves;
+  // such a cell overlaps its neighbours by at most that volume, and the pressure on each
+  // sphere sector still cancels between the two cells of every facet. 0: every cell must
+  // stay positively oriented. Cells with a box-face vertex must always.
+  double move_flip_tolerance = 1e-2;
 };
 
 namespace detail {
@@ -145,6 +153,7 @@ struct PoreNetwork {
   // The geometry was moved off the triangulation's points (move_pore_network): the cells are
   // those of the positions the network was built at, the geometry that of later positions.
   bool moved = false;
+  std::int32_t n_turned_cells = 0;  // of a moved network: its cells turned over within move_flip_tolerance
 
   std::int32_t n_pores() const { return static_cast<std::int32_t>(pore_volume.size()); }
   std::int32_t n_throats() const { return static_cast<std::int32_t>(throat_radius.size()); }
@@ -172,7 +181,8 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 // made for the positions of the build, are in general no longer the regular triangulation of
 // the new positions, but they still tile the box while each keeps its orientation: returns
 // false, with the network untouched, when a pore cell is no longer positively oriented
-// (exact predicate) or a centre is outside the box; the caller then builds afresh. Like a
+// (exact predicate; a sliver of four particles may turn over by move_flip_tolerance) or a
+// centre is outside the box; the caller then builds afresh. Like a
 // forces-only build, the moved network has no pore sizes or throat radii (NaN; invade()
 // refuses it); a phase transfer from it gives each new pore with the same four vertices as
 // one of its pores that pore's phase, and locates the others in its triangulation, whose
