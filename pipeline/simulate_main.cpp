@@ -92,7 +92,7 @@ int run(int argc, char** argv) {
                  "rebuild the network and fluid forces when a grain has moved this fraction of its radius (0.1; 0: forces constant)");
   app.add_option("--fluid-retriangulate", fluid_retriangulate,
                  "between such updates keep the network's cells (geometry moved with the grains) until a grain has moved "
-                 "this fraction of its radius (2; 0: triangulate afresh at every update)");
+                 "this fraction of its radius (0.5; 0: triangulate afresh at every update)");
   app.add_option("--laser-lines", laser_lines, "parallel laser lines averaged for the height (1)");
   app.add_option("--threads", threads, "OpenMP threads of the run: DEM, pore network, observables (0: all)");
   app.add_option("--bridge-law", bridge_law, "laplace_young (default) or toroidal");

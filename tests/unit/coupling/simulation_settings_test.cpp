@@ -161,7 +161,7 @@ TEST(SimulationSettings, PlasticContactsDefaultElasticAndRejectARatioBelowOne) {
 
 TEST(SimulationSettings, KeptCellsByDefaultAndBadDisplacementsNamed) {
   const SimulationSettings s = parse("");
-  EXPECT_DOUBLE_EQ(s.fluid_retriangulate_displacement, 2.0);
+  EXPECT_DOUBLE_EQ(s.fluid_retriangulate_displacement, 0.5);
   EXPECT_DOUBLE_EQ(s.fluid_geometry_tolerance, 0.02);
   EXPECT_DOUBLE_EQ(parse("[drainage]\nfluid_retriangulate_displacement = 0\n").fluid_retriangulate_displacement, 0.0);
   std::string e = error_of("[drainage]\nfluid_retriangulate_displacement = -0.5\n");

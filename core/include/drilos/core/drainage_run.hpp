@@ -92,12 +92,13 @@ struct SimulationSettings {
   // moves with the grains and the phases stay in their pores; the network is triangulated
   // afresh (and the phases transferred) only when a grain has moved more than this fraction
   // of its radius since the last triangulation, or a cell turned over [-]. The cells only
-  // have to stay valid (oriented); the bound limits how far the point location of the next
-  // transfer, in the triangulation's old points, can be off for the pores whose vertices
-  // changed: a grain diameter. The full network of each pressure step (throat radii for the
-  // invasion) is always a fresh triangulation.
-  // 0: every update is a fresh triangulation (the scheme before session 10, bit for bit).
-  double fluid_retriangulate_displacement = 2.0;
+  // have to stay valid (oriented); the bound limits how stretched a kept cell can get (its
+  // facet areas, hence its forces) and how far the point location of the next transfer, in
+  // the triangulation's old points, can be off. 2 R failed at the soft end of the demo (E 1e5,
+  // σt 1e5 Pa: a grain pushed through the floor by the forces of stretched cells); 0.5 R ran.
+  // The full network of each pressure step (throat radii for the invasion) is always a fresh
+  // triangulation. 0: every update is a fresh triangulation (the former scheme, bit for bit).
+  double fluid_retriangulate_displacement = 0.5;
   // ... and at a kept-cell update only the pores of grains that moved more than this fraction
   // of their radius since their geometry was computed are recomputed; the others keep the
   // geometry of their last position [-] (< fluid_update_displacement; 0: every grain that
