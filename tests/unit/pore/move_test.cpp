@@ -247,7 +247,7 @@ TEST(MovedPoreNetwork, APhaseTransferGivesEachPoreOfTheSameFourGrainsItsPhase) {
 TEST(MovedPoreNetwork, ASliverTurnedOverWithinTheToleranceIsKeptAndStillBalanced) {
   // The flattest interior cell of the packing (four nearly co-spherical centres): one vertex
   // pushed through the plane of the other three until 6V = −0.5 × tolerance × L³. Kept
-  // (counted as turned) with the default tolerance, refused with none; a uniform pressure
+  // (counted as turned) with a tolerance of 0.01, refused with the default (none); a uniform pressure
   // still gives no net force on any grain.
   const auto& pk = packing();
   const PoreNetwork ref = built();
@@ -272,24 +272,23 @@ TEST(MovedPoreNetwork, ASliverTurnedOverWithinTheToleranceIsKeptAndStillBalanced
   double L = 0.0;
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) L = std::max(L, (pk.position[v[i]] - pk.position[v[j]]).norm());
-  const double tol = PoreNetworkSettings{}.move_flip_tolerance;
-  ASSERT_GT(tol, 0.0);
+  PoreNetworkSettings tolerant;
+  tolerant.move_flip_tolerance = 1e-2;
+  const double tol = tolerant.move_flip_tolerance;
   // 6V = |(b−a)×(c−a)| × height of d: choose the height that gives −tol/2 × L³
   const double area2 = (b - a).cross(c - a).norm();
   const double h = (x[v[3]] - a).dot(n), h_new = -0.5 * tol * L * L * L / area2;
   x[v[3]] += (h_new - h) * n;
   std::vector<std::uint8_t> moved(x.size(), 0);
   moved[v[3]] = 1;
-  PoreNetworkSettings strict;
-  strict.move_flip_tolerance = 0.0;
-  PoreNetwork refused = ref;
-  EXPECT_FALSE(move_pore_network(refused, x, pk.radius, pk.box_lo, pk.box_hi, moved, strict));
+  PoreNetwork refused = ref;  // the default: no cell may turn over
+  EXPECT_FALSE(move_pore_network(refused, x, pk.radius, pk.box_lo, pk.box_hi, moved));
   PoreNetwork kept = ref;
-  ASSERT_TRUE(move_pore_network(kept, x, pk.radius, pk.box_lo, pk.box_hi, moved));
+  ASSERT_TRUE(move_pore_network(kept, x, pk.radius, pk.box_lo, pk.box_hi, moved, tolerant));
   EXPECT_GE(kept.n_turned_cells, 1);
   expect_uniform_pressure_balanced(kept, pk.radius, pk.box_lo, pk.box_hi);
   // Pushed three times as far, beyond the tolerance: refused
   x[v[3]] += 2.0 * h_new * n;
   PoreNetwork far = ref;
-  EXPECT_FALSE(move_pore_network(far, x, pk.radius, pk.box_lo, pk.box_hi, moved));
+  EXPECT_FALSE(move_pore_network(far, x, pk.radius, pk.box_lo, pk.box_hi, moved, tolerant));
 }

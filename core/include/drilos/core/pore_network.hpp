@@ -83,9 +83,11 @@ struct PoreNetworkSettings {
   // has 6V = 0.71 L³). The regular triangulation of a packing is full of slivers (four nearly
   // co-spherical centres, 6V of 1e-3 L³ and less) that turn over under the smallest moves;
   // such a cell overlaps its neighbours by at most that volume, and the pressure on each
-  // sphere sector still cancels between the two cells of every facet. 0: every cell must
-  // stay positively oriented. Cells with a box-face vertex must always.
-  double move_flip_tolerance = 1e-2;
+  // sphere sector still cancels between the two cells of every facet. 0 (the default): every
+  // cell must stay positively oriented. With 1e-2 the demo's soft probes (E 1e5 Pa) lost a
+  // grain through the floor, so the coupled run keeps the default. Cells with a box-face
+  // vertex must always stay oriented.
+  double move_flip_tolerance = 0.0;
 };
 
 namespace detail {
