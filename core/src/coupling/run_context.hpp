@@ -63,6 +63,8 @@ struct Context {
   TexturalCount textural_count;          // elements of `net` the textural model scaled
 
   // Fluid and bridge forces, written by fluid_forces (buffers reused across steps)
+  FluidForceField field;                           // pore and meniscus forces of net and ds
+  PoreMoveChanges moved_geometry;                  // what the last kept-cell move recomputed
   std::vector<Vec3> fluid;                         // [N] per particle: pores, menisci, bridges
   std::array<Vec3, 6> fluid_wall{};                // [N] fluid force on each box face
   std::vector<std::array<std::int32_t, 2>> edges;  // dry Delaunay edges (bridge candidates)
@@ -104,8 +106,11 @@ void open_run(Context& c);
 void invade_stage(Context& c, double pc, StepRecord& r);
 // 2. Fluid forces: pore pressures, menisci, pendular bridges in drained regions, and the
 //    targets of membrane side walls (reads net, ds; writes fluid, fluid_wall, state walls'
-//    target stresses, r.n_bridges, r.bridge_force, r.fluid_force).
-void fluid_forces_stage(Context& c, StepRecord& r);
+//    target stresses, r.n_bridges, r.bridge_force, r.fluid_force). after_move: net was only
+//    moved (move_network_stage) since the last call, its cells and phases kept: the pore
+//    and meniscus forces of the grains it recomputed are summed again, the others and the
+//    bridge candidates kept (the same forces, bit for bit, as a full evaluation).
+void fluid_forces_stage(Context& c, StepRecord& r, bool after_move = false);
 // 3. Mechanical equilibrium under the fluid forces, which follow the grains (network
 //    rebuilt forces-only and forces re-evaluated when a grain moved > fluid_update_displacement
 //    × R); writes state, speeds, r.equilibrium_*, r.converged, wall forces.

@@ -108,12 +108,13 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
     // Forces follow the grains: rebuild (forces only), transfer, re-evaluate, go on
     if (follow && done < s.equilibrium_max_steps &&
         max_relative_displacement(c.state.position, anchor, c.packing.radius) > s.fluid_update_displacement) {
-      if (!keep_cells(c, r, anchor, built, moved)) {
+      const bool kept = keep_cells(c, r, anchor, built, moved);
+      if (!kept) {
         retriangulate_stage(c, r, true);
         anchor = built = c.state.position;
         ++r.network_rebuilds;
       }
-      fluid_forces_stage(c, r);
+      fluid_forces_stage(c, r, kept);
       ++r.network_updates;
       continue;
     }

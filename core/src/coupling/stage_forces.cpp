@@ -61,10 +61,13 @@ void balance_horizontal(Context& c) {
 
 }  // namespace
 
-void fluid_forces_stage(Context& c, StepRecord& r) {
+void fluid_forces_stage(Context& c, StepRecord& r, bool after_move) {
   const auto t0 = Clock::now();
   const std::size_t n = c.packing.size();
-  fluid_forces(c.net, c.ds, c.fluid, &c.fluid_wall);
+  if (after_move) c.field.update(c.net, c.moved_geometry);
+  else c.field.assemble(c.net, c.ds);
+  c.fluid = c.field.force();
+  c.fluid_wall = c.field.wall_force();
   c.fluid.resize(n, Vec3::Zero());
   // Pendular bridges where the pores around a contact have drained; one solver per pc
   r.n_bridges = 0;
@@ -72,7 +75,7 @@ void fluid_forces_stage(Context& c, StepRecord& r) {
   if (c.s.bridges) {
     if (!c.bridge_solver || c.bridge_solver->suction() != c.ds.pc)
       c.bridge_solver.emplace(c.ds.pc, c.s.drainage.surface_tension, c.s.bridge_law);
-    dry_edges(c.net, c.ds.phase, c.edges);
+    if (!after_move) dry_edges(c.net, c.ds.phase, c.edges);  // a move keeps cells and phases
     const BridgeSummary b = add_bridge_forces(c.edges, c.positions(), c.packing.radius, *c.bridge_solver, c.fluid);
     r.n_bridges = b.n_bridges;
     r.bridge_force = b.total_force;

@@ -73,7 +73,7 @@ bool move_network_stage(Context& c, StepRecord& r, const std::vector<Vec3>& geom
   network_box(c, lo, hi);
   PoreNetworkSettings ps;
   ps.wall_throat_radius = c.s.wall_throat_radius;
-  const bool kept = move_pore_network(c.net, geometry_position, c.packing.radius, lo, hi, moved, ps);
+  const bool kept = move_pore_network(c.net, geometry_position, c.packing.radius, lo, hi, moved, ps, &c.moved_geometry);
   r.t_triangulation += seconds_since(t0);
   return kept;
 }

@@ -70,13 +70,19 @@ void fluid_forces(const PoreNetwork& network, const DrainageState& state, std::v
   std::vector<double> pressure;
   pore_pressures(state, pressure);
   pressure_forces(network, pressure, force_out, wall_force_out);
+  std::vector<double> throat_pc;
+  throat_pressures(network, state, pressure, throat_pc);
+  meniscus_forces(network, throat_pc, force_out);
+}
+
+void throat_pressures(const PoreNetwork& network, const DrainageState& state, const std::vector<double>& pressure,
+                      std::vector<double>& pc_out) {
   // Menisci sit on the throats between an air pore and a water pore
-  std::vector<double> throat_pc(static_cast<std::size_t>(network.n_throats()), 0.0);
+  pc_out.assign(static_cast<std::size_t>(network.n_throats()), 0.0);
   for (std::int32_t t = 0; t < network.n_throats(); ++t) {
     const auto [a, b] = network.throat_pores[t];
-    if (state.phase[a] != state.phase[b]) throat_pc[t] = pressure[a] - pressure[b];
+    if (state.phase[a] != state.phase[b]) pc_out[t] = pressure[a] - pressure[b];
   }
-  meniscus_forces(network, throat_pc, force_out);
 }
 
 }  // namespace drilos::core

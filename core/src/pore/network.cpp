@@ -636,8 +636,12 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 
 bool move_pore_network(PoreNetwork& net, const std::vector<Vec3>& positions, const std::vector<double>& radii,
                        const Vec3& box_lo, const Vec3& box_hi, const std::vector<std::uint8_t>& moved,
-                       const PoreNetworkSettings& settings) {
+                       const PoreNetworkSettings& settings, PoreMoveChanges* changes) {
   const std::string where = "move_pore_network";
+  if (changes) {
+    changes->pores.clear();
+    changes->throats.clear();
+  }
   const auto n = static_cast<std::size_t>(net.n_particles);
   if (positions.size() != n || radii.size() != n || moved.size() != n)
     fail("", where, std::to_string(positions.size()) + " positions, " + std::to_string(radii.size()) + " radii, " +
@@ -740,6 +744,10 @@ bool move_pore_network(PoreNetwork& net, const std::vector<Vec3>& positions, con
   for (std::int64_t k = 0; k < nt; ++k) throat_geometry(net, throats[k], ctx, false, true);
 #pragma omp parallel for schedule(static) if (par && np > 20000)
   for (std::int64_t k = 0; k < np; ++k) pore_force_factors(net, pores[k], ctx);
+  if (changes) {
+    changes->pores = std::move(pores);
+    changes->throats = std::move(throats);
+  }
   return true;
 }
 

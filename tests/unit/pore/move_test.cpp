@@ -292,3 +292,83 @@ TEST(MovedPoreNetwork, ASliverTurnedOverWithinTheToleranceIsKeptAndStillBalanced
   PoreNetwork far = ref;
   EXPECT_FALSE(move_pore_network(far, x, pk.radius, pk.box_lo, pk.box_hi, moved, tolerant));
 }
+
+TEST(FluidForceFieldAfterMoves, EqualsAFreshEvaluationOfTheMovedNetworkBitForBit) {
+  // Pores drained by height with some trapped water (menisci on many throats); then five
+  // rounds of a few grains moved (interior grains and, in the last rounds, grains next to
+  // the bottom face, whose pores push a wall) and the top face lowered once. After each
+  // round the field updated from the move's changes equals fluid_forces() of the moved
+  // network, particle by particle and face by face, bit for bit; and the moved grains'
+  // forces did change (the update is not a copy of the old field).
+  const auto& pk = packing();
+  PoreNetwork net = built();
+  DrainageSettings ds;
+  DrainageState st = saturated_state(net, ds);
+  st.pc = 1500.0;
+  const double z_mid = 0.5 * (pk.box_lo.z() + pk.box_hi.z());
+  for (std::int32_t p = 0; p < net.n_pores(); ++p) {
+    if (net.pore_centre[p].z() > z_mid) st.phase[p] = kAir;
+    else if (p % 7 == 0) {
+      st.trapped[p] = 1;
+      st.trap_pc[p] = 900.0;
+    }
+  }
+  FluidForceField field;
+  field.assemble(net, st);
+  std::vector<Vec3> ref;
+  std::array<Vec3, 6> ref_wall{};
+  fluid_forces(net, st, ref, &ref_wall);
+  EXPECT_EQ(field.force(), ref);
+  std::vector<Vec3> x = pk.position;
+  Vec3 hi = pk.box_hi;
+  std::vector<std::size_t> near_floor;
+  for (std::size_t i = 0; i < x.size() && near_floor.size() < 4; ++i)
+    if (x[i].z() - pk.box_lo.z() < 1.5 * pk.radius[i]) near_floor.push_back(i);
+  ASSERT_EQ(near_floor.size(), 4u);
+  const auto interior = interior_grains(40);
+  ASSERT_EQ(interior.size(), 40u);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  std::int64_t changed_forces = 0;
+  for (int round = 0; round < 5; ++round) {
+    std::vector<std::uint8_t> moved(x.size(), 0);
+    std::vector<std::size_t> grains(interior.begin() + 8 * round, interior.begin() + 8 * round + 6);
+    if (round >= 3) grains.push_back(near_floor[static_cast<std::size_t>(round - 3) * 2]);
+    for (const auto i : grains) {
+      x[i] += 0.03 * pk.radius[i] * Vec3(g(rng), g(rng), g(rng)).normalized();
+      moved[i] = 1;
+    }
+    if (round == 2) {
+      double top = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) top = std::max(top, x[i].z());
+      hi.z() = std::max(top, hi.z() - 4e-6);
+    }
+    const std::vector<Vec3> before = field.force();
+    PoreMoveChanges changes;
+    ASSERT_TRUE(move_pore_network(net, x, pk.radius, pk.box_lo, hi, moved, {}, &changes)) << "round " << round;
+    EXPECT_FALSE(changes.pores.empty());
+    EXPECT_TRUE(std::is_sorted(changes.pores.begin(), changes.pores.end()));
+    field.update(net, changes);
+    fluid_forces(net, st, ref, &ref_wall);
+    ASSERT_EQ(field.force().size(), ref.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(field.force()[i], ref[i]) << "round " << round << " particle " << i;
+    for (int f = 0; f < 6; ++f) EXPECT_EQ(field.wall_force()[static_cast<std::size_t>(f)], ref_wall[static_cast<std::size_t>(f)]) << "face " << f;
+    for (const auto i : grains) changed_forces += field.force()[i] != before[i];
+  }
+  EXPECT_GT(changed_forces, 20);  // of 32 moved grains: most sit in drained or mixed cells
+}
+
+TEST(FluidForceFieldAfterMoves, AnUpdateOnAnotherNetworkIsRefusedByName) {
+  const PoreNetwork net = built();
+  DrainageSettings ds;
+  FluidForceField field;
+  field.assemble(net, saturated_state(net, ds));
+  PoreNetwork other = net;
+  other.throat_radius.pop_back();
+  try {
+    field.update(other, PoreMoveChanges{});
+    FAIL() << "no error";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("FluidForceField::update"), std::string::npos) << e.what();
+  }
+}

@@ -159,4 +159,38 @@ void pore_pressures(const DrainageState& state, std::vector<double>& pressure_ou
 void fluid_forces(const PoreNetwork& network, const DrainageState& state,
                   std::vector<Vec3>& force_out, std::array<Vec3, 6>* wall_force_out = nullptr);
 
+// Capillary pressure across each throat [Pa] (resized, overwritten): p_a − p_b of its pores
+// where their phases differ (a meniscus), 0 elsewhere; `pressure` from pore_pressures().
+void throat_pressures(const PoreNetwork& network, const DrainageState& state, const std::vector<double>& pressure,
+                      std::vector<double>& pc_out);
+
+// The forces of fluid_forces() kept per particle, so that after a move of some grains
+// (move_pore_network on the same cells, with the same phases) only the particles of the
+// recomputed pores and throats are summed again. Each particle's sum takes the same terms in
+// the same order as fluid_forces() (pores ascending, then throats ascending), so the field
+// equals a fresh fluid_forces() of the moved network bit for bit after any number of updates.
+// An update costs O(changed pores) plus O(box-face pores) instead of O(network).
+class FluidForceField {
+ public:
+  // Every force of the network and its phases (fluid_forces()).
+  void assemble(const PoreNetwork& network, const DrainageState& state);
+  // After `network` (the one assembled, its phases unchanged) moved by move_pore_network.
+  // Throws drilos::Error when the network is not the assembled one (sizes).
+  void update(const PoreNetwork& network, const PoreMoveChanges& changes);
+  const std::vector<Vec3>& force() const { return force_; }        // [N] per particle
+  const std::array<Vec3, 6>& wall_force() const { return wall_; }  // [N] per box face
+
+ private:
+  void index(const PoreNetwork& network);  // the incidences below, at the first update
+  std::vector<double> pressure_, throat_pc_;  // [Pa] per pore, per throat (of assemble)
+  // Per particle (CSR): its pore slots 4 p + s, p ascending; its throat slots 3 t + k, t ascending
+  std::vector<std::int32_t> pore_offset_, pore_slot_, throat_offset_, throat_slot_;
+  std::vector<std::int32_t> wall_pores_;      // pores with a box-face vertex, ascending
+  std::vector<std::int32_t> stamp_, touched_;  // scratch of update
+  std::int32_t epoch_ = 0;
+  bool indexed_ = false;
+  std::vector<Vec3> force_;
+  std::array<Vec3, 6> wall_{};
+};
+
 }  // namespace drilos::core

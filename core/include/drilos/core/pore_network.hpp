@@ -190,9 +190,15 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& positions, const std::ve
 // one of its pores that pore's phase, and locates the others in its triangulation, whose
 // points are those of the build. Throws drilos::Error on sizes that are not the network's
 // or a network without force factors.
+// `changes` (optional): the pores and throats whose geometry the move recomputed, ascending
+// (empty when it returns false), for callers that keep quantities derived from the geometry
+// and update only those (FluidForceField, drainage.hpp).
+struct PoreMoveChanges {
+  std::vector<std::int32_t> pores, throats;
+};
 bool move_pore_network(PoreNetwork& network, const std::vector<Vec3>& positions, const std::vector<double>& radii,
                        const Vec3& box_lo, const Vec3& box_hi, const std::vector<std::uint8_t>& moved,
-                       const PoreNetworkSettings& settings = {});
+                       const PoreNetworkSettings& settings = {}, PoreMoveChanges* changes = nullptr);
 
 // The pore whose triangulation cell contains `point`, -1 if none (outside the box closure).
 std::int32_t locate_pore(const PoreNetwork& network, const Vec3& point);
