@@ -50,7 +50,7 @@ int run(int argc, char** argv) {
   CLI::App app{"drilos-simulate: coupled DEM-2PFV drainage of a packing (or --rigid invasion only)"};
   std::string packing_path, box_text, config_path, micro_path, out_dir = "run", pc_list;
   std::optional<double> young, bond, coat_young, coat_bond, gamma, unloading_ratio, pc_first, pc_last, pc_step,
-      tolerance, max_force_ratio, fluid_update, fluid_retriangulate;
+      tolerance, max_force_ratio, fluid_update, fluid_retriangulate, fluid_retriangulate_rattler;
   std::optional<std::int64_t> max_steps, min_steps, check_interval, threads, frame_every, laser_lines;
   std::optional<std::string> air_face, water_face, bridge_law, frames, lateral, strain, wall_throat;
   bool textural = false;
@@ -93,6 +93,9 @@ int run(int argc, char** argv) {
   app.add_option("--fluid-retriangulate", fluid_retriangulate,
                  "between such updates keep the network's cells (geometry moved with the grains) until a grain has moved "
                  "this fraction of its radius (0.5; 0: triangulate afresh at every update)");
+  app.add_option("--fluid-retriangulate-rattler", fluid_retriangulate_rattler,
+                 "the same bound for a rattler, a grain with no bond and fewer than four contacts (2.0; "
+                 "at most --fluid-retriangulate: no exception)");
   app.add_option("--laser-lines", laser_lines, "parallel laser lines averaged for the height (1)");
   app.add_option("--threads", threads, "OpenMP threads of the run: DEM, pore network, observables (0: all)");
   app.add_option("--bridge-law", bridge_law, "laplace_young (default) or toroidal");
@@ -198,6 +201,7 @@ int run(int argc, char** argv) {
   if (max_force_ratio) s.equilibrium_max_force_ratio = *max_force_ratio;
   if (fluid_update) s.fluid_update_displacement = *fluid_update;
   if (fluid_retriangulate) s.fluid_retriangulate_displacement = *fluid_retriangulate;
+  if (fluid_retriangulate_rattler) s.fluid_retriangulate_rattler_displacement = *fluid_retriangulate_rattler;
   if (laser_lines) s.laser_lines = static_cast<int>(*laser_lines);
   if (max_steps) s.equilibrium_max_steps = *max_steps;
   if (min_steps) s.equilibrium_min_steps = *min_steps;

@@ -86,6 +86,7 @@ struct Context {
   // Step hook scratch (phases on the invaded network)
   std::vector<std::uint8_t> phase_before, trapped_before, phase_invaded;
   double t_network_first = 0.0;  // [s] first network build, charged to the first step
+  bool wall_crossing_reported = false;  // pore_network_box has reported a centre past a wall
 
   Context(const Packing& p, const SimulationSettings& settings, const RunOptions& o)
       : packing(p), s(settings), options(o) {}
@@ -135,6 +136,12 @@ void checkpoint_stage(Context& c, std::int64_t step);
 // Box that closes the pore network: the membranes' (or fixed walls') current planes on the
 // sides, the bottom wall, and the packing box top raised over any sphere above it [m].
 void network_box(const Context& c, Vec3& lo, Vec3& hi);
+// The box of the pore network: network_box, with each wall plane moved out past any sphere
+// centre that was pushed through it (a sample as soft as E 1e5 Pa under ~8 kPa of suction
+// carries it on overlaps of more than a grain radius, and the linear wall contact lets a
+// grain of the bottom layer that far in), so that the cells still hold every centre. The
+// first such crossing of a run is reported on stderr (c.wall_crossing_reported).
+void pore_network_box(Context& c, Vec3& lo, Vec3& hi);
 // Marks the grains that belong to the sample (touching another grain or the bottom wall, and
 // not in free flight) in c.attached; rigid mode: all.
 void mark_attached(Context& c);

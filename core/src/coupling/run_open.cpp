@@ -86,7 +86,7 @@ void open_run(Context& c) {
   // Pore network of the current positions (a resumed run's phases belong to it)
   const auto t0 = Clock::now();
   Vec3 lo, hi;
-  network_box(c, lo, hi);
+  pore_network_box(c, lo, hi);
   PoreNetworkSettings ps;
   ps.wall_throat_radius = c.s.wall_throat_radius;
   c.net = build_pore_network(c.positions(), packing.radius, lo, hi, ps);

@@ -168,6 +168,8 @@ void read_simulation_settings(ConfigFile& doc, SimulationSettings& s) {
     d.fail("fluid_update_displacement", fmt(s.fluid_update_displacement), "a fraction of the radius ≥ 0 (0: forces constant)");
   s.fluid_retriangulate_displacement = d.get("fluid_retriangulate_displacement", s.fluid_retriangulate_displacement);
   s.fluid_geometry_tolerance = d.get("fluid_geometry_tolerance", s.fluid_geometry_tolerance);
+  s.fluid_retriangulate_rattler_displacement =
+      d.get("fluid_retriangulate_rattler_displacement", s.fluid_retriangulate_rattler_displacement);
   s.rigid = d.get<bool>("rigid", s.rigid);
   s.settle = d.get<bool>("settle", s.settle);
   s.retriangulate = d.get<bool>("retriangulate", s.retriangulate);
@@ -250,6 +252,9 @@ void validate(const SimulationSettings& s) {
   if (!(s.fluid_retriangulate_displacement >= 0.0) || !std::isfinite(s.fluid_retriangulate_displacement))
     bad("fluid_retriangulate_displacement", fmt(s.fluid_retriangulate_displacement),
         "a finite fraction of the radius ≥ 0 (0: every force update triangulates afresh)");
+  if (!(s.fluid_retriangulate_rattler_displacement >= 0.0) || !std::isfinite(s.fluid_retriangulate_rattler_displacement))
+    bad("fluid_retriangulate_rattler_displacement", fmt(s.fluid_retriangulate_rattler_displacement),
+        "a finite fraction of the radius ≥ 0 (at most fluid_retriangulate_displacement: no exception)");
   if (!(s.fluid_geometry_tolerance >= 0.0) ||
       !(s.fluid_geometry_tolerance < s.fluid_update_displacement || s.fluid_retriangulate_displacement == 0.0 ||
         s.fluid_update_displacement == 0.0))
@@ -319,6 +324,7 @@ std::string settings_toml(const SimulationSettings& s) {
   o << "fluid_update_displacement = " << fmt(s.fluid_update_displacement) << "\n";
   o << "fluid_retriangulate_displacement = " << fmt(s.fluid_retriangulate_displacement) << "\n";
   o << "fluid_geometry_tolerance = " << fmt(s.fluid_geometry_tolerance) << "\n";
+  o << "fluid_retriangulate_rattler_displacement = " << fmt(s.fluid_retriangulate_rattler_displacement) << "\n";
   o << "rigid = " << (s.rigid ? "true" : "false") << "\n";
   o << "settle = " << (s.settle ? "true" : "false") << "\n";
   o << "retriangulate = " << (s.retriangulate ? "true" : "false") << "\n";

@@ -16,9 +16,11 @@
 // the grains that moved more than fluid_geometry_tolerance × R since their geometry was
 // computed get the geometry of their current position, the rest keep theirs, and the phases
 // stay in their pores. A fresh triangulation (forces-only, phases transferred) is made when a
-// grain has moved more than fluid_retriangulate_displacement × R since the last one, or when
-// a cell turned over (move_pore_network). fluid_retriangulate_displacement = 0: every update
-// is a fresh triangulation.
+// grain has moved more than fluid_retriangulate_displacement × R since the last one (a
+// rattler, no bond and fewer than four contacts: fluid_retriangulate_rattler_displacement ×
+// R), or when a cell turned over (move_pore_network). fluid_retriangulate_displacement = 0:
+// every update is a fresh triangulation. Only the forces of the recomputed pores are summed
+// again (FluidForceField).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -49,6 +51,22 @@ std::int64_t steps_to_update(const Context& c) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
 }
 
+// The kept cells are too stretched for another update: a grain moved more than the
+// retriangulation displacement since they were made, or a rattler more than its own bound.
+bool cells_stretched(const Context& c, const std::vector<Vec3>& built) {
+  const SimulationSettings& s = c.s;
+  const auto& x = c.state.position;
+  const auto& R = c.packing.radius;
+  const double bound2 = s.fluid_retriangulate_displacement * s.fluid_retriangulate_displacement;
+  const double rattler = std::max(s.fluid_retriangulate_rattler_displacement, s.fluid_retriangulate_displacement);
+  const double rattler2 = rattler * rattler;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double d2 = (x[i] - built[i]).squaredNorm() / (R[i] * R[i]);
+    if (d2 > bound2 && (d2 > rattler2 || !is_rattler(c.model, c.state, i))) return true;
+  }
+  return false;
+}
+
 // A forces update on the kept cells (move_network_stage) when no grain has moved more than
 // the retriangulation displacement since they were made: grains that moved more than the
 // geometry tolerance since their geometry was computed take their current positions in
@@ -59,7 +77,7 @@ bool keep_cells(Context& c, StepRecord& r, std::vector<Vec3>& geometry, const st
   if (!(s.fluid_retriangulate_displacement > 0.0)) return false;
   const auto& x = c.state.position;
   const auto& R = c.packing.radius;
-  if (max_relative_displacement(x, built, R) > s.fluid_retriangulate_displacement) return false;
+  if (cells_stretched(c, built)) return false;
   moved.assign(x.size(), 0);
   std::vector<Vec3> trial = geometry;
   const double tol2 = s.fluid_geometry_tolerance * s.fluid_geometry_tolerance;

@@ -4,6 +4,8 @@
 // current pc. Also called forces-only (no throat radii) by the equilibration (stage 3), which
 // between two such rebuilds moves the network's geometry with the grains (move_network_stage).
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "run_context.hpp"
 
@@ -46,10 +48,37 @@ void network_box(const Context& c, Vec3& lo, Vec3& hi) {
     if (pos[i].z() >= c.packing.box_hi.z()) hi.z() = std::max(hi.z(), pos[i].z() + c.packing.radius[i]);
 }
 
+void pore_network_box(Context& c, Vec3& lo, Vec3& hi) {
+  network_box(c, lo, hi);
+  if (c.s.rigid) return;
+  const auto& pos = c.positions();
+  const auto& R = c.packing.radius;
+  for (int w = 0; w < 5; ++w) {
+    if (c.state.walls[static_cast<std::size_t>(w)].mode == WallMode::kOff) continue;
+    const int a = w / 2;
+    const bool lower = w % 2 == 0;
+    const double plane = lower ? lo[a] : hi[a];
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      // a margin of 1 % of the radius keeps the centre off the plane
+      const double past = lower ? lo[a] - (pos[i][a] - 0.01 * R[i]) : (pos[i][a] + 0.01 * R[i]) - hi[a];
+      if (!(past > 0.0)) continue;
+      (lower ? lo : hi)[a] = lower ? pos[i][a] - 0.01 * R[i] : pos[i][a] + 0.01 * R[i];
+      if (!c.wall_crossing_reported) {
+        c.wall_crossing_reported = true;
+        static const char* kWall[5] = {"xmin", "xmax", "ymin", "ymax", "zmin (bottom)"};
+        std::fprintf(stderr,
+                     "warning: at pc %.6g Pa the centre of particle %zu (R %.3g m) passed the %s wall by %.3g m: "
+                     "the pore network is closed beyond it (reported once per run)\n",
+                     c.ds.pc, i, R[i], kWall[w], std::abs(pos[i][a] - plane));
+      }
+    }
+  }
+}
+
 void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
   auto t0 = Clock::now();
   Vec3 lo, hi;
-  network_box(c, lo, hi);
+  pore_network_box(c, lo, hi);
   PoreNetworkSettings ps;
   ps.wall_throat_radius = c.s.wall_throat_radius;
   ps.compute_throat_radii = !forces_only;
@@ -70,7 +99,7 @@ bool move_network_stage(Context& c, StepRecord& r, const std::vector<Vec3>& geom
                         const std::vector<std::uint8_t>& moved) {
   const auto t0 = Clock::now();
   Vec3 lo, hi;
-  network_box(c, lo, hi);
+  pore_network_box(c, lo, hi);
   PoreNetworkSettings ps;
   ps.wall_throat_radius = c.s.wall_throat_radius;
   const bool kept = move_pore_network(c.net, geometry_position, c.packing.radius, lo, hi, moved, ps, &c.moved_geometry);

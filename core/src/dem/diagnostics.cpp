@@ -85,6 +85,29 @@ double force_ratio(double resultant, double mean_contact) {
 
 }  // namespace
 
+bool is_rattler(const Model& model, const State& s, std::size_t p) {
+  using namespace detail;
+  const Contacts& c = s.contacts;
+  if (c.offset.size() != model.n_particles + 1 || p >= model.n_particles) return false;
+  int touching = 0;
+  const auto visit = [&](std::size_t k) {
+    if (c.flags[k] & kBonded) return false;
+    if (c.flags[k] & kTouching) ++touching;
+    return true;
+  };
+  for (std::int32_t k = c.offset[p]; k < c.offset[p + 1]; ++k)
+    if (!visit(static_cast<std::size_t>(k))) return false;
+  for (std::int32_t q = c.by_j_offset[p]; q < c.by_j_offset[p + 1]; ++q)
+    if (!visit(static_cast<std::size_t>(c.by_j_contact[static_cast<std::size_t>(q)]))) return false;
+  for (int w = 0; w < 6; ++w) {
+    const Wall& wall = s.walls[static_cast<std::size_t>(w)];
+    if (wall.mode == WallMode::kOff) continue;
+    const int a = wall_axis(w);
+    if (model.radius[p] - wall_inward(w) * (s.position[p][a] - wall.position_m) > 0.0) ++touching;
+  }
+  return touching < 4;
+}
+
 double unbalanced_force_ratio(const Model& model, const State& s) {
   const std::size_t n = model.n_particles;
   // Mean |resultant| over particles (serial sums: deterministic)

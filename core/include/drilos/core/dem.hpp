@@ -328,6 +328,12 @@ std::uint64_t state_hash(const State& state);
 // Number of bonds still intact.
 std::size_t n_intact_bonds(const State& state);
 
+// A rattler: particle p has no intact bond and fewer than four touching contacts (particles
+// and walls together) at the last force evaluation, so it carries none of the packing's load
+// (a sphere is held in 3D by at least d + 1 = 4 contacts): a grain freed of its bonds and
+// knocked about its pore. False without a neighbour list.
+bool is_rattler(const Model& model, const State& state, std::size_t p);
+
 // ---------------------------------------------------------------------------------------
 // Bonds and strengths
 // ---------------------------------------------------------------------------------------

@@ -99,6 +99,13 @@ struct SimulationSettings {
   // The full network of each pressure step (throat radii for the invasion) is always a fresh
   // triangulation. 0: every update is a fresh triangulation (the former scheme, bit for bit).
   double fluid_retriangulate_displacement = 0.5;
+  // ... except for a rattler (is_rattler, dem.hpp: no intact bond, fewer than four touching
+  // contacts), which may move this fraction of its radius before the cells are made afresh
+  // [-] (at most fluid_retriangulate_displacement: no exception). After air entry
+  // most fresh triangulations of the paper matrix were set off by one freed grain bouncing
+  // in a drained pore at ~1 m/s under a meniscus force of ~3000 times its weight, a grain
+  // whose stretched cells load nothing else (docs/coupling.md § kept cells).
+  double fluid_retriangulate_rattler_displacement = 2.0;
   // ... and at a kept-cell update only the pores of grains that moved more than this fraction
   // of their radius since their geometry was computed are recomputed; the others keep the
   // geometry of their last position [-] (< fluid_update_displacement; 0: every grain that
