@@ -142,6 +142,18 @@ void network_box(const Context& c, Vec3& lo, Vec3& hi);
 // grain of the bottom layer that far in), so that the cells still hold every centre. The
 // first such crossing of a run is reported on stderr (c.wall_crossing_reported).
 void pore_network_box(Context& c, Vec3& lo, Vec3& hi);
+// Its geometric part: each face f of [lo, hi] with walled[f] (f = 2 × axis + 1 for the upper
+// face) moved out so that every centre lies at least 1 % of its radius inside. Returns how
+// many centres moved a face, and the first one: its face and how far past the original
+// plane it is [m] (< 0: short of it by less than the margin).
+struct CentresPastWalls {
+  std::int64_t count = 0;
+  std::int64_t particle = -1;
+  int face = -1;
+  double depth_m = 0.0;
+};
+CentresPastWalls enclose_centres(const std::vector<Vec3>& x, const std::vector<double>& R,
+                                 const std::array<bool, 6>& walled, Vec3& lo, Vec3& hi);
 // Marks the grains that belong to the sample (touching another grain or the bottom wall, and
 // not in free flight) in c.attached; rigid mode: all.
 void mark_attached(Context& c);

@@ -123,6 +123,15 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
         max_ratio = max_unbalanced_force_ratio(c.model, c.state);
       }
     }
+    // Equilibrium first: a state balanced under the forces it ran with ends the step even
+    // when a grain (a rattler bouncing in its pore) is due an update — with the update first,
+    // such a grain skipped every check of the paper matrix at 8.4 kPa but the last, where no
+    // update is made: 20 000 DEM steps (the cap), 1199 updates, ratios 0.0009 and 0.28 there
+    if (at_check && done >= s.equilibrium_min_steps && ratio < s.equilibrium_tolerance &&
+        max_ratio < s.equilibrium_max_force_ratio) {
+      converged = true;
+      break;
+    }
     // Forces follow the grains: rebuild (forces only), transfer, re-evaluate, go on
     if (follow && done < s.equilibrium_max_steps &&
         max_relative_displacement(c.state.position, anchor, c.packing.radius) > s.fluid_update_displacement) {
@@ -134,12 +143,6 @@ void equilibrate_stage(Context& c, StepRecord& r, bool follow_fluid) {
       }
       fluid_forces_stage(c, r, kept);
       ++r.network_updates;
-      continue;
-    }
-    if (at_check && done >= s.equilibrium_min_steps && ratio < s.equilibrium_tolerance &&
-        max_ratio < s.equilibrium_max_force_ratio) {
-      converged = true;
-      break;
     }
   }
   r.equilibrium_steps = done;

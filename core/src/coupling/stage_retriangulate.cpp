@@ -48,31 +48,45 @@ void network_box(const Context& c, Vec3& lo, Vec3& hi) {
     if (pos[i].z() >= c.packing.box_hi.z()) hi.z() = std::max(hi.z(), pos[i].z() + c.packing.radius[i]);
 }
 
-void pore_network_box(Context& c, Vec3& lo, Vec3& hi) {
-  network_box(c, lo, hi);
-  if (c.s.rigid) return;
-  const auto& pos = c.positions();
-  const auto& R = c.packing.radius;
-  for (int w = 0; w < 5; ++w) {
-    if (c.state.walls[static_cast<std::size_t>(w)].mode == WallMode::kOff) continue;
-    const int a = w / 2;
-    const bool lower = w % 2 == 0;
+CentresPastWalls enclose_centres(const std::vector<Vec3>& x, const std::vector<double>& R,
+                                 const std::array<bool, 6>& walled, Vec3& lo, Vec3& hi) {
+  CentresPastWalls out;
+  for (int f = 0; f < 6; ++f) {
+    if (!walled[static_cast<std::size_t>(f)]) continue;
+    const int a = f / 2;
+    const bool lower = f % 2 == 0;
     const double plane = lower ? lo[a] : hi[a];
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      // a margin of 1 % of the radius keeps the centre off the plane
-      const double past = lower ? lo[a] - (pos[i][a] - 0.01 * R[i]) : (pos[i][a] + 0.01 * R[i]) - hi[a];
-      if (!(past > 0.0)) continue;
-      (lower ? lo : hi)[a] = lower ? pos[i][a] - 0.01 * R[i] : pos[i][a] + 0.01 * R[i];
-      if (!c.wall_crossing_reported) {
-        c.wall_crossing_reported = true;
-        static const char* kWall[5] = {"xmin", "xmax", "ymin", "ymax", "zmin (bottom)"};
-        std::fprintf(stderr,
-                     "warning: at pc %.6g Pa the centre of particle %zu (R %.3g m) passed the %s wall by %.3g m: "
-                     "the pore network is closed beyond it (reported once per run)\n",
-                     c.ds.pc, i, R[i], kWall[w], std::abs(pos[i][a] - plane));
+    double& bound = lower ? lo[a] : hi[a];
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      // 1 % of the radius between a centre and the plane that closes the network
+      const double need = lower ? x[i][a] - 0.01 * R[i] : x[i][a] + 0.01 * R[i];
+      if (!(lower ? need < bound : need > bound)) continue;
+      bound = need;
+      if (out.count++ == 0) {
+        out.particle = static_cast<std::int64_t>(i);
+        out.face = f;
+        out.depth_m = lower ? plane - x[i][a] : x[i][a] - plane;
       }
     }
   }
+  return out;
+}
+
+void pore_network_box(Context& c, Vec3& lo, Vec3& hi) {
+  network_box(c, lo, hi);
+  if (c.s.rigid) return;
+  std::array<bool, 6> walled{};
+  for (int w = 0; w < 5; ++w) walled[static_cast<std::size_t>(w)] = c.state.walls[static_cast<std::size_t>(w)].mode != WallMode::kOff;
+  const CentresPastWalls past = enclose_centres(c.positions(), c.packing.radius, walled, lo, hi);
+  if (past.count == 0 || c.wall_crossing_reported) return;
+  c.wall_crossing_reported = true;
+  static const char* kFace[6] = {"xmin", "xmax", "ymin", "ymax", "zmin (bottom)", "zmax"};
+  const auto i = static_cast<std::size_t>(past.particle);
+  std::fprintf(stderr,
+               "warning: at pc %.6g Pa the centre of particle %zu (R %.3g m) is %.3g m %s the %s wall: the pore "
+               "network is closed beyond it (reported once per run)\n",
+               c.ds.pc, i, c.packing.radius[i], std::abs(past.depth_m), past.depth_m >= 0.0 ? "past" : "short of",
+               kFace[past.face]);
 }
 
 void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {

@@ -19,8 +19,12 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "../../support/random_packing.hpp"
+#include "coupling/run_context.hpp"
+#include "drilos/base/error.hpp"
 #include "drilos/core/dem.hpp"
 #include "drilos/core/drainage_run.hpp"
+#include "drilos/core/pore_network.hpp"
 #include "test_scene.hpp"
 
 namespace {
@@ -208,4 +212,36 @@ TEST(SettlingCracks, BondsBrokenWhileSettlingCountInTheCumulativeCracks) {
     EXPECT_EQ(r.steps.at(0).cracks_cum[m], r.settle_cracks[m] + r.steps.at(0).cracks_new[m]) << m;
   }
   EXPECT_EQ(cum, settled + fresh);
+}
+
+// A grain of the bottom layer pushed through the floor (a sample as soft as E 1e5 Pa under
+// ~8 kPa carries the suction on overlaps of more than a radius): the network box moves the
+// floor plane below its centre, by 1 % of its radius, and the pore network of the packing
+// builds, where with the wall's own plane it is refused; faces without a wall are not moved.
+TEST(PoreNetworkBox, AGrainPushedThroughTheFloorLowersTheNetworkBottomBelowItsCentre) {
+  auto pk = drilos::test::rsa_packing(300, 40e-6, 80e-6, 0.30, 5, 1);
+  std::size_t low = 0;
+  for (std::size_t i = 0; i < pk.position.size(); ++i)
+    if (pk.position[i].z() < pk.position[low].z()) low = i;
+  const double depth = 0.3 * pk.radius[low];
+  pk.position[low].z() = pk.box_lo.z() - depth;
+  pk.position[0].x() = pk.box_hi.x() + 1e-6;  // past the xmax face, which has no wall here
+  Vec3 lo = pk.box_lo, hi = pk.box_hi;
+  std::array<bool, 6> walled{};
+  walled[4] = true;
+  EXPECT_THROW(build_pore_network(pk.position, pk.radius, lo, hi), drilos::Error);
+  const auto past = drilos::core::run::enclose_centres(pk.position, pk.radius, walled, lo, hi);
+  EXPECT_EQ(past.count, 1);
+  EXPECT_EQ(past.particle, static_cast<std::int64_t>(low));
+  EXPECT_EQ(past.face, 4);
+  EXPECT_NEAR(past.depth_m, depth, 1e-12);
+  EXPECT_NEAR(lo.z(), pk.position[low].z() - 0.01 * pk.radius[low], 1e-15);
+  EXPECT_EQ(hi.x(), pk.box_hi.x());  // no wall: left as it was
+  // With the xmax face walled too, both move and the network of every centre builds
+  walled[1] = true;
+  const auto both = drilos::core::run::enclose_centres(pk.position, pk.radius, walled, lo, hi);
+  EXPECT_EQ(both.count, 1);  // the floor was already below its centre
+  EXPECT_EQ(both.face, 1);
+  const PoreNetwork net = build_pore_network(pk.position, pk.radius, lo, hi);
+  EXPECT_GT(net.n_pores(), 300);
 }

@@ -170,6 +170,10 @@ TEST(SimulationSettings, KeptCellsByDefaultAndBadDisplacementsNamed) {
   e = error_of("[drainage]\nfluid_geometry_tolerance = 0.2\n");  // above the update displacement, 0.1
   EXPECT_NE(e.find("fluid_geometry_tolerance"), std::string::npos) << e;
   EXPECT_NE(e.find("below fluid_update_displacement"), std::string::npos) << e;
+  EXPECT_DOUBLE_EQ(s.fluid_retriangulate_rattler_displacement, 2.0);
+  e = error_of("[drainage]\nfluid_retriangulate_rattler_displacement = -1\n");
+  EXPECT_NE(e.find("fluid_retriangulate_rattler_displacement"), std::string::npos) << e;
+  EXPECT_NE(e.find("-1"), std::string::npos) << e;
 }
 
 TEST(SimulationSettings, TomlTextRoundTrips) {
@@ -189,6 +193,7 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   s.dem.unloading_stiffness_ratio = 7.5;
   s.fluid_retriangulate_displacement = 0.25;
   s.fluid_geometry_tolerance = 0.01;
+  s.fluid_retriangulate_rattler_displacement = 3.5;
   const std::string text = drilos::core::settings_toml(s);
   const SimulationSettings back = parse(text);
   EXPECT_EQ(drilos::core::settings_toml(back), text);
@@ -200,6 +205,7 @@ TEST(SimulationSettings, TomlTextRoundTrips) {
   EXPECT_DOUBLE_EQ(back.dem.unloading_stiffness_ratio, 7.5);
   EXPECT_DOUBLE_EQ(back.fluid_retriangulate_displacement, 0.25);
   EXPECT_DOUBLE_EQ(back.fluid_geometry_tolerance, 0.01);
+  EXPECT_DOUBLE_EQ(back.fluid_retriangulate_rattler_displacement, 3.5);
   ASSERT_TRUE(back.materials[0].cohesion_Pa.has_value());
   EXPECT_DOUBLE_EQ(*back.materials[0].cohesion_Pa, 400.0);
 }

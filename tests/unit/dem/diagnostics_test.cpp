@@ -59,3 +59,45 @@ TEST(UnbalancedForce, LargestRatioSeesOneDrivenGrainThatTheMeanHides) {
   EXPECT_LT(unbalanced_force_ratio(model, s), 0.02);  // 2 F̄ / 400 on top of < 0.01
   EXPECT_GT(max_unbalanced_force_ratio(model, s), 1.9);
 }
+
+// A centre sphere and four neighbours at the tetrahedron's directions, each overlapping it by
+// 1 % of the radius, no walls. Three touching neighbours and no bond: a rattler (a sphere is
+// held in 3D by four contacts); all four: not; three and a bond to a fourth that does not
+// touch: not (it is held by its bond); the floor counts as a contact.
+TEST(Rattler, NoBondAndFewerThanFourContactsMakeARattler) {
+  const double r = 1e-4, d = 2.0 * r * 0.99;
+  const Vec3 dirs[4] = {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)};
+  auto scene = [&](int touching, bool bond_to_far) {
+    Packing p;
+    p.position = {Vec3(0, 0, 0)};
+    for (int k = 0; k < 4; ++k) p.position.push_back((k < touching ? d : 2.5 * r) * dirs[k].normalized());
+    p.radius.assign(5, r);
+    p.material.assign(5, kMatrix);
+    p.aggregate.assign(5, -1);
+    if (bond_to_far) p.bonds.push_back({0, 4, 1.0});
+    p.box_lo = Vec3::Constant(-1e-2);
+    p.box_hi = Vec3::Constant(1e-2);
+    return p;
+  };
+  DemSettings set;
+  set.gravity_m_s2 = Vec3::Zero();
+  set.n_threads = 1;
+  auto rattler = [&](const Packing& p, bool floor) {
+    const Model model = make_model(p, {MaterialParams{}}, set);
+    State s = make_state(model, p);
+    test::walls_off(s);
+    if (floor) {
+      s.walls[4].mode = WallMode::kFixed;
+      s.walls[4].position_m = -0.995 * r;  // the centre sphere touches it
+    }
+    update_neighbours(model, s, true);
+    contact_forces(model, s);
+    return is_rattler(model, s, 0);
+  };
+  EXPECT_TRUE(rattler(scene(3, false), false));
+  EXPECT_FALSE(rattler(scene(4, false), false));
+  EXPECT_FALSE(rattler(scene(3, true), false));
+  EXPECT_TRUE(rattler(scene(2, false), false));
+  EXPECT_FALSE(rattler(scene(3, false), true));
+  EXPECT_TRUE(rattler(scene(2, false), true));
+}

@@ -104,7 +104,7 @@ struct SimulationSettings {
   // [-] (at most fluid_retriangulate_displacement: no exception). After air entry
   // most fresh triangulations of the paper matrix were set off by one freed grain bouncing
   // in a drained pore at ~1 m/s under a meniscus force of ~3000 times its weight, a grain
-  // whose stretched cells load nothing else (docs/coupling.md § kept cells).
+  // whose stretched cells load nothing else (docs/coupling.md § What one pressure step does).
   double fluid_retriangulate_rattler_displacement = 2.0;
   // ... and at a kept-cell update only the pores of grains that moved more than this fraction
   // of their radius since their geometry was computed are recomputed; the others keep the
