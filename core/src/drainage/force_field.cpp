@@ -111,9 +111,7 @@ void FluidForceField::update(const PoreNetwork& network, const PoreMoveChanges& 
     for (int s = 0; s < 4; ++s) {
       if (!is_face_vertex(ids[s])) continue;
       const int face = face_of_vertex(ids[s]);
-      Vec3 out = Vec3::Zero();
-      out[face / 2] = (face % 2 == 0) ? -1.0 : 1.0;
-      wall_[face] += P * network.pore_wall_area[p][s] * out;
+      wall_[face] += P * network.pore_wall_area[p][s] * face_outward_normal(face);
     }
   }
 }

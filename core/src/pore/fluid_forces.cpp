@@ -36,9 +36,7 @@ void pressure_forces(const PoreNetwork& network, const std::vector<double>& pore
         // Wall pushed outwards by the pressure on its wetted area
         if (wall_force_out) {
           const int f = face_of_vertex(ids[s]);
-          Vec3 out = Vec3::Zero();
-          out[f / 2] = (f % 2 == 0) ? -1.0 : 1.0;
-          (*wall_force_out)[f] += P * network.pore_wall_area[p][s] * out;
+          (*wall_force_out)[f] += P * network.pore_wall_area[p][s] * face_outward_normal(f);
         }
         continue;
       }

@@ -34,6 +34,12 @@ enum BoxFace : std::int32_t { kFaceXmin = 0, kFaceXmax, kFaceYmin, kFaceYmax, kF
 constexpr std::int32_t face_vertex_id(std::int32_t face) { return -1 - face; }
 constexpr bool is_face_vertex(std::int32_t id) { return id < 0; }
 constexpr std::int32_t face_of_vertex(std::int32_t id) { return -1 - id; }
+// Outward unit normal of box face f (2 × axis, + 1 for the upper face).
+inline Vec3 face_outward_normal(int f) {
+  Vec3 out = Vec3::Zero();
+  out[f / 2] = (f % 2 == 0) ? -1.0 : 1.0;
+  return out;
+}
 // The face of an axis (0 x, 1 y, 2 z) and side (0 low, 1 high): face = 2 axis + side.
 constexpr BoxFace box_face(int axis, int side) { return static_cast<BoxFace>(2 * axis + side); }
 constexpr std::uint8_t face_bit(std::int32_t face) { return static_cast<std::uint8_t>(1u << face); }
