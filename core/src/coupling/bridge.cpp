@@ -306,13 +306,13 @@ BridgeSolver::BridgeSolver(double suction, double gamma, BridgeLaw law)
   check_inputs(1.0, 1.0, suction, gamma);
 }
 
-const BridgeSolver::Entry& BridgeSolver::entry(double r1, double r2) {
-  for (const Entry& e : cache_)
+BridgeSolver::Entry& BridgeSolver::entry(double r1, double r2) {
+  for (Entry& e : cache_)
     if (e.r1 == r1 && e.r2 == r2) return e;
   // New pair of radii: its rupture distance at this suction [R*]
   const double rs = bridge_effective_radius(r1, r2);
   const double t = suction_ * rs / gamma_;
-  Entry e{r1, r2, 0.0, 0.0, {}};
+  Entry e{r1, r2, 0.0, 0.0, {}, std::nullopt};
   if (law_ == BridgeLaw::toroidal) {
     e.rupture = torus_rupture(t, r1 / rs, r2 / rs);
   } else {
@@ -330,18 +330,26 @@ PendularBridge BridgeSolver::operator()(double r1, double r2, double gap) {
   // The law is symmetric: one cache entry per pair, smaller radius first
   const bool swapped = r1 > r2;
   if (swapped) std::swap(r1, r2);
-  const Entry& e = entry(r1, r2);
+  Entry& e = entry(r1, r2);
   const double rs = bridge_effective_radius(r1, r2);
   const double g = std::max(gap, 0.0) / rs;
   PendularBridge b;
   b.rupture_distance = e.rupture;
   if (g > e.rupture) return to_si(b, rs, gamma_);
-  const double t = suction_ * rs / gamma_;
-  if (law_ == BridgeLaw::toroidal) {
-    b = torus_bridge(g, t, r1 / rs, r2 / rs);
-    b.rupture_distance = e.rupture;
+  // Touching and overlapping spheres all carry the bridge at gap 0 of their pair: solved once
+  // per pair and suction (most bridges of a drained packing), the same bits every time
+  const bool touching = g == 0.0 && !std::signbit(g);
+  if (touching && e.at_contact) {
+    b = *e.at_contact;
   } else {
-    b = ly_bridge(g, t, r1 / rs, r2 / rs, LyPeak{e.neck_at_rupture, e.rupture}, e.stable);
+    const double t = suction_ * rs / gamma_;
+    if (law_ == BridgeLaw::toroidal) {
+      b = torus_bridge(g, t, r1 / rs, r2 / rs);
+      b.rupture_distance = e.rupture;
+    } else {
+      b = ly_bridge(g, t, r1 / rs, r2 / rs, LyPeak{e.neck_at_rupture, e.rupture}, e.stable);
+    }
+    if (touching) e.at_contact = b;
   }
   if (swapped) std::swap(b.filling_angle_1, b.filling_angle_2);
   return to_si(b, rs, gamma_);

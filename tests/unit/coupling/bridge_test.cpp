@@ -154,6 +154,30 @@ TEST(PendularBridge, OverlapCountsAsContact) {
   EXPECT_DOUBLE_EQ(a.force, b.force);
 }
 
+// A kept solver solves the touching bridge of a pair once and hands it out again for every
+// contact of that pair (any overlap, either sphere order, between bridges at other gaps and of
+// other pairs): each result is, field for field and bit for bit, a fresh solve's.
+TEST(PendularBridge, KeptSolverGivesTouchingPairsTheFreshSolveBitForBit) {
+  for (const BridgeLaw law : {BridgeLaw::laplace_young, BridgeLaw::toroidal}) {
+    drilos::core::BridgeSolver kept(4000.0, kGamma, law);
+    struct Call { double r1, r2, gap; };
+    const Call calls[] = {{kR, 0.4 * kR, 0.0},       {kR, 0.4 * kR, -1e-7},  {0.4 * kR, kR, -3e-6},
+                          {kR, 0.4 * kR, 0.2e-6},    {kR, kR, -2e-7},        {0.4 * kR, kR, 0.0},
+                          {kR, kR, 0.1e-6},          {kR, 0.4 * kR, -0.5 * kR}, {kR, kR, 0.0}};
+    for (int round = 0; round < 2; ++round)
+      for (const Call& c : calls) {
+        const auto a = kept(c.r1, c.r2, c.gap);
+        const auto b = pendular_bridge(c.r1, c.r2, c.gap, 4000.0, kGamma, law);
+        ASSERT_TRUE(a.exists);
+        EXPECT_EQ(a.force, b.force) << c.r1 << " " << c.r2 << " " << c.gap;
+        EXPECT_EQ(a.neck_radius, b.neck_radius);
+        EXPECT_EQ(a.filling_angle_1, b.filling_angle_1);
+        EXPECT_EQ(a.filling_angle_2, b.filling_angle_2);
+        EXPECT_EQ(a.rupture_distance, b.rupture_distance);
+      }
+  }
+}
+
 // The neck solve is converged: the RK4 profile from the returned neck radius spans the
 // imposed gap to 1e-8 R* (the reference is good to ~1e-10 R* at this resolution).
 TEST(PendularBridge, ReturnedNeckRadiusReproducesTheImposedGap) {

@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace drilos::core {
@@ -51,7 +52,10 @@ double bridge_rupture_distance(double r1, double r2, double suction, double gamm
                                BridgeLaw law = BridgeLaw::laplace_young);
 
 // Many bridges at one suction (one pressure step): caches the rupture distance per pair of
-// radii (packings have few distinct radii), so pairs beyond rupture cost one comparison.
+// radii (packings have few distinct radii), so pairs beyond rupture cost one comparison, and
+// the bridge at contact (gap ≤ 0: every touching or overlapping pair of those radii carries
+// the same one), so a drained packing's contacts cost one Laplace–Young solve per pair of
+// radii instead of one each; results bit for bit those of pendular_bridge().
 class BridgeSolver {
  public:
   BridgeSolver(double suction, double gamma, BridgeLaw law = BridgeLaw::laplace_young);
@@ -68,8 +72,12 @@ class BridgeSolver {
   };
 
  private:
-  struct Entry { double r1, r2, rupture, neck_at_rupture; StableBranch stable; };
-  const Entry& entry(double r1, double r2);
+  struct Entry {
+    double r1, r2, rupture, neck_at_rupture;
+    StableBranch stable;
+    std::optional<PendularBridge> at_contact;  // the bridge at gap ≤ 0 (R* units), once solved
+  };
+  Entry& entry(double r1, double r2);
   double suction_, gamma_;
   BridgeLaw law_;
   std::vector<Entry> cache_;
