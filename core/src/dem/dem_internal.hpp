@@ -135,9 +135,10 @@ inline int grid_coord(const CellGrid& g, double x, double lo, int dim) {
   return c < 0 ? 0 : (c >= dim ? dim - 1 : c);
 }
 
-// Calls f(j) for every particle j in the 27 cells around x.
+// Calls run(k0, k1) for the ranges [k0, k1) of g.particles that make up the 27 cells around x
+// (nine ranges: the three cells of a row are contiguous in the CSR).
 template <class F>
-inline void for_each_near(const CellGrid& g, const Vec3& x, F&& f) {
+inline void for_each_near_range(const CellGrid& g, const Vec3& x, F&& run) {
   const int cx = grid_coord(g, x.x(), g.lo.x(), g.dims[0]);
   const int cy = grid_coord(g, x.y(), g.lo.y(), g.dims[1]);
   const int cz = grid_coord(g, x.z(), g.lo.z(), g.dims[2]);
@@ -146,11 +147,24 @@ inline void for_each_near(const CellGrid& g, const Vec3& x, F&& f) {
       const int row = (z * g.dims[1] + y) * g.dims[0];
       const int x0 = row + (cx > 0 ? cx - 1 : 0);
       const int x1 = row + (cx + 1 < g.dims[0] ? cx + 1 : cx);
-      // cells x0..x1 are contiguous: one range of the CSR
-      for (std::int32_t k = g.cell_start[static_cast<std::size_t>(x0)];
-           k < g.cell_start[static_cast<std::size_t>(x1) + 1]; ++k)
-        f(g.particles[static_cast<std::size_t>(k)]);
+      run(g.cell_start[static_cast<std::size_t>(x0)], g.cell_start[static_cast<std::size_t>(x1) + 1]);
     }
+}
+
+// Calls f(j) for every particle j in the 27 cells around x.
+template <class F>
+inline void for_each_near(const CellGrid& g, const Vec3& x, F&& f) {
+  for_each_near_range(g, x, [&](std::int32_t k0, std::int32_t k1) {
+    for (std::int32_t k = k0; k < k1; ++k) f(g.particles[static_cast<std::size_t>(k)]);
+  });
+}
+
+// The number of particles in those cells (x's own included): an upper bound of its near
+// pairs that reads no position.
+inline std::int32_t count_near(const CellGrid& g, const Vec3& x) {
+  std::int32_t count = 0;
+  for_each_near_range(g, x, [&](std::int32_t k0, std::int32_t k1) { count += k1 - k0; });
+  return count;
 }
 
 }  // namespace drilos::core::detail

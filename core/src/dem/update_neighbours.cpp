@@ -68,19 +68,13 @@ void rebuild(const Model& model, State& s) {
   const bool have_old = old.offset.size() == n + 1;
   Contacts& c = s.contacts;
 
-  // Pass 1: an upper bound of the pairs of each i (geometric + bonds + broken-bond contacts)
+  // Pass 1: an upper bound of the pairs of each i (the particles of its 27 cells, counted
+  // without a distance: pass 2 then searches once; + bonds + broken-bond contacts)
   std::vector<std::int32_t>& bound = c.by_j_offset;  // reused as scratch until finish_contacts
   bound.assign(n + 1, 0);
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    std::int32_t count = 0;
-    const Vec3 xi = x[i];
-    const double ri = r[i] + skin;
-    for_each_near(grid, xi, [&](std::int32_t j) {
-      if (static_cast<std::size_t>(j) <= i) return;
-      const double reach = ri + r[static_cast<std::size_t>(j)];
-      if ((x[static_cast<std::size_t>(j)] - xi).squaredNorm() < reach * reach) ++count;
-    });
+    std::int32_t count = count_near(grid, x[i]);
     count += model.bond_offset[i + 1] - model.bond_offset[i];
     if (have_old)
       for (std::int32_t k = old.offset[i]; k < old.offset[i + 1]; ++k)
