@@ -4,10 +4,13 @@
 // the checkpoint for a resumed run, which then gives the same result as an uninterrupted one.
 #include <algorithm>
 #include <cstdio>
+#include <sstream>
+#include <utility>
 
 #include "drilos/base/atomic_file.hpp"
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
+#include "drilos/base/toml_config.hpp"
 #include "run_context.hpp"
 
 namespace drilos::core::run {
@@ -47,6 +50,45 @@ std::vector<double> flat(const std::vector<Vec3>& v) {
   return out;
 }
 
+// The first line where two settings texts differ, with its section: "[dem] local_damping = 0.2"
+// against the other's line ("(absent)" past its end).
+std::pair<std::string, std::string> first_difference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb, section;
+  for (;;) {
+    const bool ga = static_cast<bool>(std::getline(sa, la)), gb = static_cast<bool>(std::getline(sb, lb));
+    if (!ga && !gb) return {};
+    if (!ga) la = "(absent)";
+    if (!gb) lb = "(absent)";
+    if (la != lb) return {section + la, section + lb};
+    if (!la.empty() && la.front() == '[') section = la + " ";
+  }
+}
+
+// The checkpoint's settings as this binary reads them: a checkpoint written before a key was
+// added lacks that key, which then takes its default, as in a run asked for now. Empty when
+// the text does not read (a key this binary does not know: a newer binary's checkpoint).
+std::string settings_as_read(const std::string& text, const std::string& where) {
+  try {
+    ConfigFile doc = ConfigFile::parse(text, where);
+    SimulationSettings s;
+    read_simulation_settings(doc, s);
+    doc.finish();
+    return settings_toml(s);
+  } catch (const Error&) {
+    return {};
+  }
+}
+
+// Refuses a checkpoint made with other settings, naming the first key that differs.
+void check_settings(const Context& c, const std::string& stored, const std::string& where) {
+  if (stored == c.settings_text) return;
+  const std::string as_read = settings_as_read(stored, where + " settings_toml");
+  if (as_read == c.settings_text) return;
+  const auto [theirs, ours] = first_difference(as_read.empty() ? stored : as_read, c.settings_text);
+  fail(where, "settings_toml", "'" + theirs + "' (settings of another run)", "'" + ours + "', as this run asks");
+}
+
 }  // namespace
 
 void write_checkpoint(const Context& c) {
@@ -82,8 +124,7 @@ void read_checkpoint(Context& c) {
   const std::string where = c.checkpoint_path.string();
   if (f.attr_string("/", "packing_hash") != c.options.packing_hash)
     fail(where, "packing_hash", f.attr_string("/", "packing_hash"), c.options.packing_hash + " (the packing of this run)");
-  if (f.attr_string("/", "settings_toml") != c.settings_text)
-    fail(where, "settings_toml", "settings of another run", "the settings of this run");
+  check_settings(c, f.attr_string("/", "settings_toml"), where);
   if (!c.s.rigid) c.state = load_state(c.model, f, "dem_state");
   const auto pos = f.read<double>("positions");
   if (pos.size() != 3 * c.packing.size())

@@ -515,6 +515,62 @@ TEST_F(CoupledDrainage, SaveLoadContinueReproducesTheUninterruptedRun) {
   fs::remove_all(dir);
 }
 
+// A checkpoint written before a settings key existed (its settings text lacks the key) is read
+// with that key at its default and resumes to the uninterrupted run; a checkpoint whose
+// settings differ in a value is refused with the key named.
+TEST_F(CoupledDrainage, ACheckpointLackingANewerKeyResumesAndAChangedValueIsRefusedByName) {
+  const fs::path dir = temp_dir("coupled_resume_keys");
+  RunOptions o;
+  o.out_dir = dir;
+  o.packing_hash = "test";
+  o.stop_after = 3;
+  run_drainage(*packing_, *settings_, o);
+  const std::string text = drilos::core::settings_toml(*settings_);
+  const auto rewrite = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    std::string t = text;
+    t.replace(at, from.size(), to);
+    drilos::h5::File::open_rw(dir / "checkpoint.h5").set_attr("/", "settings_toml", t);
+  };
+  o.stop_after = -1;
+  o.resume = true;
+  const auto line_of = [&](const std::string& key) {
+    const std::size_t at = text.find("\n" + key + " = ");
+    return at == std::string::npos ? std::string() : text.substr(at + 1, text.find('\n', at + 1) - at);
+  };
+  // A value changed: refused, naming the key and both values
+  const std::string damping = line_of("local_damping");
+  ASSERT_FALSE(damping.empty());
+  rewrite(damping, "local_damping = 0.25\n");
+  try {
+    run_drainage(*packing_, *settings_, o);
+    ADD_FAILURE() << "a checkpoint with another damping resumed";
+  } catch (const drilos::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("[dem] local_damping = 0.25"), std::string::npos) << what;
+    EXPECT_NE(what.find("[dem] " + damping.substr(0, damping.size() - 1)), std::string::npos) << what;
+  }
+  // A key this binary does not know (a newer binary's checkpoint): refused, naming it
+  rewrite("[dem]\n", "[dem]\nwarp_drive = true\n");
+  try {
+    run_drainage(*packing_, *settings_, o);
+    ADD_FAILURE() << "a checkpoint with an unknown key resumed";
+  } catch (const drilos::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("[dem] warp_drive = true"), std::string::npos) << e.what();
+  }
+  // The rattler bound (added in a later version than the checkpoint's writer) left out, at
+  // its default in this run: resumed, the same run as without the interruption
+  ASSERT_EQ(settings_->fluid_retriangulate_rattler_displacement, SimulationSettings{}.fluid_retriangulate_rattler_displacement);
+  const std::string rattler = line_of("fluid_retriangulate_rattler_displacement");
+  ASSERT_FALSE(rattler.empty());
+  rewrite(rattler, "");
+  const RunResult rest = run_drainage(*packing_, *settings_, o);
+  EXPECT_TRUE(rest.completed);
+  EXPECT_EQ(rest.final_hash, result_->final_hash);
+  fs::remove_all(dir);
+}
+
 TEST_F(CoupledDrainage, RunFileHasUnitsAndProvenance) {
   const auto f = drilos::h5::File::open(*dir_ / "run.h5");
   EXPECT_EQ(f.attr_string("steps/pc", "unit"), "Pa");
