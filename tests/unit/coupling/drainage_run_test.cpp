@@ -296,6 +296,14 @@ class CoupledDrainage : public ::testing::Test {
     delete watch_;
     delete dir_;
   }
+  // Options of a run into `dir` that stops after 3 steps (its checkpoint then resumes)
+  static RunOptions interrupted(const fs::path& dir) {
+    RunOptions o;
+    o.out_dir = dir;
+    o.packing_hash = "test";
+    o.stop_after = 3;
+    return o;
+  }
   static Packing* packing_;
   static SimulationSettings* settings_;
   static RunResult* result_;
@@ -490,10 +498,7 @@ TEST_F(CoupledDrainage, ThreadCountDoesNotChangeTheResult) {
 // interruption, and the files of the interrupted run already hold the finished steps.
 TEST_F(CoupledDrainage, SaveLoadContinueReproducesTheUninterruptedRun) {
   const fs::path dir = temp_dir("coupled_resume");
-  RunOptions o;
-  o.out_dir = dir;
-  o.packing_hash = "test";
-  o.stop_after = 3;
+  RunOptions o = interrupted(dir);
   const RunResult part = run_drainage(*packing_, *settings_, o);
   ASSERT_EQ(part.steps.size(), 3u);
   EXPECT_FALSE(part.completed);
@@ -520,10 +525,7 @@ TEST_F(CoupledDrainage, SaveLoadContinueReproducesTheUninterruptedRun) {
 // settings differ in a value is refused with the key named.
 TEST_F(CoupledDrainage, ACheckpointLackingANewerKeyResumesAndAChangedValueIsRefusedByName) {
   const fs::path dir = temp_dir("coupled_resume_keys");
-  RunOptions o;
-  o.out_dir = dir;
-  o.packing_hash = "test";
-  o.stop_after = 3;
+  RunOptions o = interrupted(dir);
   run_drainage(*packing_, *settings_, o);
   const std::string text = drilos::core::settings_toml(*settings_);
   const auto rewrite = [&](const std::string& from, const std::string& to) {
