@@ -80,13 +80,13 @@ void pore_network_box(Context& c, Vec3& lo, Vec3& hi) {
   const CentresPastWalls past = enclose_centres(c.positions(), c.packing.radius, walled, lo, hi);
   if (past.count == 0 || c.wall_crossing_reported) return;
   c.wall_crossing_reported = true;
-  static const char* kFace[6] = {"xmin", "xmax", "ymin", "ymax", "zmin (bottom)", "zmax"};
   const auto i = static_cast<std::size_t>(past.particle);
+  const std::string face = face_name(past.face) + (past.face == kFaceZmin ? " (bottom)" : "");
   std::fprintf(stderr,
                "warning: at pc %.6g Pa the centre of particle %zu (R %.3g m) is %.3g m %s the %s wall: the pore "
                "network is closed beyond it (reported once per run)\n",
                c.ds.pc, i, c.packing.radius[i], std::abs(past.depth_m), past.depth_m >= 0.0 ? "past" : "short of",
-               kFace[past.face]);
+               face.c_str());
 }
 
 void retriangulate_stage(Context& c, StepRecord& r, bool forces_only) {
