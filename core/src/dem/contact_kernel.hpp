@@ -122,6 +122,7 @@ void sum_walls(State& s, const Kernel& K);
 struct BlockRange {
   std::size_t s = 0, mid = 0, L = 0, e = 0;
   int wait_from = 0;
+  bool operator==(const BlockRange&) const = default;
 };
 // The ranges steps() would use for the state's neighbour list (tests, benchmarks).
 std::vector<BlockRange> block_ranges(const Model& model, State& s);

@@ -1,9 +1,11 @@
 // The step scheduler: the order in which the passes of contact_kernel.hpp run over the
 // blocks, and on how many threads. steps() runs one OpenMP parallel region per Verlet list;
 // contact_forces() evaluates the forces alone. Fixed block order and per-block partial sums:
-// results do not depend on the number of threads.
+// results do not depend on the number of threads. The results of the pairs that cross from
+// one thread's particles to a later thread's reach that thread through a mailbox (below).
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <utility>
@@ -173,6 +175,86 @@ std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, co
   return whole(K);
 }
 
+// ---- The mailbox of the crossing pairs ---------------------------------------------------
+//
+// A pair (i, j) whose i belongs to thread w and j to a later thread r is evaluated by w (its
+// phase A) and summed into j by r (its phase D). Read there from the contact arrays, the
+// results come from lines that w has just written and that r's reads of the previous step
+// had shared, scattered among w's own pairs: on this 2-core VM those transfers made up ~11 %
+// of a 10 000-sphere step (docs/benchmarks.md § DEM engine). So each such pair also gets a
+// slot past the contact arrays' end (force and torque on j), numbered in the order r reads
+// them; w copies the pair's results there after its A, and r's particle pass reads the slot
+// through a remapped copy of by_j. The values are copies: the sums, and so the results, are
+// those of one thread bit for bit.
+struct Mailbox {
+  std::vector<std::int32_t> by_j;  // by_j with each crossing entry replaced by its slot
+  // per writer thread: (contact, slot) to copy after its phase A
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> copy;
+  std::size_t slots = 0;
+};
+
+// The mailbox of `plan` for a list of nc contacts (by_j0: the list's own by_j).
+void build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
+                   std::size_t n_by_j, Mailbox& mb) {
+  mb.by_j.assign(by_j0, by_j0 + n_by_j);
+  mb.copy.resize(plan.size());
+  for (auto& list : mb.copy) list.clear();  // (their buffers kept)
+  std::size_t m = 0;
+  for (std::size_t r = 1; r < plan.size(); ++r) {
+    const std::size_t p0 = plan[r].s * kBlock, p1 = std::min(K.n, plan[r].e * kBlock);
+    for (std::size_t p = p0; p < p1; ++p)
+      for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
+        const std::int32_t k = by_j0[q];
+        const auto i = static_cast<std::size_t>(K.ci[k]);
+        if (i >= p0) continue;  // a pair of r's own
+        std::size_t w = r - 1;  // the thread that owns i
+        while (i < plan[w].s * kBlock) --w;
+        const auto slot = static_cast<std::int32_t>(nc + m++);
+        mb.copy[w].emplace_back(k, slot);
+        mb.by_j[static_cast<std::size_t>(q)] = slot;
+      }
+  }
+  mb.slots = m;
+}
+
+// Points the kernel at the mailbox of `plan`, the contact force and torque arrays grown to
+// hold its slots (a growth that moves them moves the kernel's pointers too).
+void use_mailbox(Kernel& K, State& s, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
+                 Mailbox& mb) {
+  build_mailbox(K, plan, nc, by_j0, s.contacts.by_j_contact.size(), mb);
+  Contacts& c = s.contacts;
+  if (c.force.size() < nc + mb.slots) {
+    c.force.resize(nc + mb.slots);
+    c.torque_j.resize(nc + mb.slots);
+    K.f_out = c.force.data();
+    K.tj_out = c.torque_j.data();
+  }
+  K.by_j = mb.by_j.data();
+}
+
+// Thread w's copies into the mailbox, after its phase A. On x86-64 with non-temporal stores:
+// the slots' lines are not fetched from the reader's cache first (10 000 spheres, 2 threads:
+// the median speed-up 1.80 → 1.84 over 8 alternating rounds, docs/benchmarks.md); the fence
+// orders them before the signal that releases the reader.
+void post(const Kernel& K, const Mailbox& mb, std::size_t w) {
+#if defined(__x86_64__)
+  for (const auto& [k, slot] : mb.copy[w]) {
+    auto* f_slot = reinterpret_cast<long long*>(K.f_out[slot].data());
+    auto* t_slot = reinterpret_cast<long long*>(K.tj_out[slot].data());
+    for (int a = 0; a < 3; ++a) {
+      _mm_stream_si64(f_slot + a, std::bit_cast<long long>(K.f_out[k][a]));
+      _mm_stream_si64(t_slot + a, std::bit_cast<long long>(K.tj_out[k][a]));
+    }
+  }
+  _mm_sfence();
+#else
+  for (const auto& [k, slot] : mb.copy[w]) {
+    K.f_out[slot] = K.f_out[k];
+    K.tj_out[slot] = K.tj_out[k];
+  }
+#endif
+}
+
 // Steps between two re-balancings of the ranges by the threads' measured speeds
 constexpr std::int64_t kBalanceInterval = 32;
 
@@ -240,11 +322,16 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
   std::int64_t done = 0;
   while (done < n) {
     update_neighbours(model, s, rebuild);
-    const Kernel K = make_kernel(model, s);
+    Kernel K = make_kernel(model, s);
     // (one thread: the whole range, without the pass over the contacts that a cut needs)
     const PlanInputs inputs = nt_max > 1 ? plan_inputs(K) : PlanInputs{};
     std::vector<Range> plan = nt_max > 1 ? plan_ranges(K, inputs, nt_max, s.thread_speed) : whole(K);
     const int nt = static_cast<int>(plan.size());
+    // The crossing pairs' mailbox (slots past the nc contacts), rebuilt with every new plan
+    const std::size_t nc = s.contacts.size();
+    const std::int32_t* const by_j0 = K.by_j;
+    Mailbox mailbox;
+    if (nt > 1) use_mailbox(K, s, plan, nc, by_j0, mailbox);
     const std::int64_t todo = n - done;
     std::int64_t taken = 0;
     bool moved = false, failed = false;
@@ -262,7 +349,10 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
       const int r = omp_get_thread_num();
       // A team smaller than asked for (nested or limited OpenMP): thread 0 runs it all
       const bool full = omp_get_num_threads() == nt;
-      if (!full && r == 0) plan = whole(K);
+      if (!full && r == 0) {
+        plan = whole(K);
+        K.by_j = by_j0;
+      }
       if (full || r == 0) {
         const int team = full ? nt : 1;
         Barrier solo(1);
@@ -284,7 +374,10 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
           Partial& P = parts[static_cast<std::size_t>(r)];
           P.reset();
           for (std::size_t b = g.L; b < g.e; ++b) contacts_of(model, K, b, P);  // A
-          if (r + 1 < team) signal[static_cast<std::size_t>(r)].set(step_mark);
+          if (r + 1 < team) {
+            post(K, mailbox, static_cast<std::size_t>(r));
+            signal[static_cast<std::size_t>(r)].set(step_mark);
+          }
           for (std::size_t b = g.s; b < g.mid; ++b) contacts_of(model, K, b, P);  // B
           if (r > 0) {
             const Clock::time_point w0 = Clock::now();
@@ -339,7 +432,10 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
               update_speeds(s.thread_speed, plan, inputs, busy_s);
               std::fill(busy_s.begin(), busy_s.end(), 0.0);
               std::vector<Range> next = try_plan(K, inputs.reach, inputs.cum, team, s.thread_speed);
-              if (!next.empty()) plan = std::move(next);
+              if (!next.empty() && next != plan) {
+                plan = std::move(next);
+                use_mailbox(K, s, plan, nc, by_j0, mailbox);
+              }
             }
             bar.wait(passed);
             g = plan[static_cast<std::size_t>(r)];
@@ -347,6 +443,8 @@ void run_steps(const Model& model, State& s, std::int64_t n) {
         }
       }
     }
+    s.contacts.force.resize(nc);  // the mailbox's slots dropped
+    s.contacts.torque_j.resize(nc);
     if (failed) {
       const std::int64_t pf = lowest_flagged(K, kSlotBadForce);
       if (pf >= 0) force_fail(s, static_cast<std::size_t>(pf));

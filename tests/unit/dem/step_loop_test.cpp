@@ -2,8 +2,10 @@
 // for the threads whose pairs reach them; the result must be the one-thread result bit for
 // bit, whatever the number of threads, the particle order and the measured thread speeds.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 
 #include "../../support/dem_scenes.hpp"
@@ -112,4 +114,39 @@ TEST(StepLoop, UnequalThreadSpeedsMoveTheCutsNotTheResult) {
   EXPECT_GT(fast0[0].e, even[0].e) << "the faster thread takes more blocks";
   EXPECT_GE(fast0[0].e - fast0[0].s, 2 * (fast0[1].e - fast0[1].s));
   expect_same_run(crush(2, false, {3.0, 1.0}), crush(1, false), "2 threads, speeds 3 : 1");
+}
+
+TEST(StepLoop, TwoThreadStepsLeaveTheContactArraysTheSizeOfTheList) {
+  // The crossing pairs' mailbox lives past the end of the contact force and torque arrays
+  // during the steps; afterwards every contact array has the list's size again.
+  const Crush c = crush_scene(2, false);
+  State s = crush_start(c);
+  steps(c.model, s, 60);
+  const Contacts& k = s.contacts;
+  ASSERT_GT(k.size(), 0u);
+  EXPECT_EQ(k.force.size(), k.size());
+  EXPECT_EQ(k.torque_j.size(), k.size());
+  EXPECT_EQ(k.torque_i.size(), k.size());
+  EXPECT_EQ(k.normal_force.size(), k.size());
+}
+
+TEST(StepLoop, AThreadTeamSmallerThanAskedForRunsAloneAndGivesTheOneThreadBits) {
+  // steps() asked for two threads from inside a parallel region (no nesting): each outer
+  // thread gets a team of one, which runs the whole range without the crossing pairs'
+  // mailbox; each of the two independent runs must give the one-thread bits.
+  const CrushRun ref = crush(1, false);
+  const int saved_levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  std::atomic<int> outer{0};
+  CrushRun runs[2];
+#pragma omp parallel num_threads(2)
+  {
+    if (omp_get_num_threads() == 2) {
+      ++outer;
+      runs[omp_get_thread_num()] = crush(2, false);
+    }
+  }
+  omp_set_max_active_levels(saved_levels);
+  ASSERT_EQ(outer.load(), 2) << "the outer region had two threads";
+  for (int t = 0; t < 2; ++t) expect_same_run(runs[t], ref, "outer thread " + std::to_string(t));
 }
