@@ -118,9 +118,11 @@ void sum_walls(State& s, const Kernel& K);
 
 // The block ranges of the threads of a step (step_loop.cpp explains the phases): thread r
 // owns blocks [s, e); [L, e) have pairs in later threads' blocks, [s, mid) are reached by
-// earlier threads' pairs, threads [wait_from, r) are waited for.
+// earlier threads' pairs (all of them reach no further than `reached`, mid = min(reached, L)),
+// threads [wait_from, r) are waited for.
 struct BlockRange {
   std::size_t s = 0, mid = 0, L = 0, e = 0;
+  std::size_t reached = 0;
   int wait_from = 0;
   bool operator==(const BlockRange&) const = default;
 };

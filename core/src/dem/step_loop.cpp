@@ -133,6 +133,7 @@ std::vector<Range> try_plan(const Kernel& K, const std::vector<std::size_t>& rea
         touched = std::max(touched, far[q] + 1);
         g.wait_from = std::min(g.wait_from, static_cast<int>(q));
       }
+    g.reached = touched;
     g.mid = std::min(touched, g.L);
   }
   return plan;
@@ -164,7 +165,7 @@ PlanInputs plan_inputs(const Kernel& K) {
 }
 
 // One thread's plan: every block, no boundary.
-std::vector<Range> whole(const Kernel& K) { return {Range{0, 0, K.nb, K.nb}}; }
+std::vector<Range> whole(const Kernel& K) { return {Range{0, 0, K.nb, K.nb, 0, 0}}; }
 
 // The plan for at most nt threads (fewer when there are fewer blocks).
 std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, const std::vector<double>& speed) {
@@ -187,7 +188,8 @@ std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, co
 // through a remapped copy of by_j. The values are copies: the sums, and so the results, are
 // those of one thread bit for bit.
 struct Mailbox {
-  std::vector<std::int32_t> by_j;  // by_j with each crossing entry replaced by its slot
+  std::vector<std::int32_t>* by_j = nullptr;  // by_j with each crossing entry replaced by its
+                                              // slot (State::scratch_by_j)
   // per writer thread: (contact, slot) to copy after its phase A
   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> copy;
   std::size_t slots = 0;
@@ -196,12 +198,13 @@ struct Mailbox {
 // The mailbox of `plan` for a list of nc contacts (by_j0: the list's own by_j).
 void build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
                    std::size_t n_by_j, Mailbox& mb) {
-  mb.by_j.assign(by_j0, by_j0 + n_by_j);
+  mb.by_j->assign(by_j0, by_j0 + n_by_j);
   mb.copy.resize(plan.size());
   for (auto& list : mb.copy) list.clear();  // (their buffers kept)
   std::size_t m = 0;
   for (std::size_t r = 1; r < plan.size(); ++r) {
-    const std::size_t p0 = plan[r].s * kBlock, p1 = std::min(K.n, plan[r].e * kBlock);
+    // (only the blocks that earlier threads' pairs reach have crossing entries)
+    const std::size_t p0 = plan[r].s * kBlock, p1 = std::min(K.n, std::min(plan[r].e, plan[r].reached) * kBlock);
     for (std::size_t p = p0; p < p1; ++p)
       for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
         const std::int32_t k = by_j0[q];
@@ -211,7 +214,7 @@ void build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t 
         while (i < plan[w].s * kBlock) --w;
         const auto slot = static_cast<std::int32_t>(nc + m++);
         mb.copy[w].emplace_back(k, slot);
-        mb.by_j[static_cast<std::size_t>(q)] = slot;
+        (*mb.by_j)[static_cast<std::size_t>(q)] = slot;
       }
   }
   mb.slots = m;
@@ -221,6 +224,7 @@ void build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t 
 // hold its slots (a growth that moves them moves the kernel's pointers too).
 void use_mailbox(Kernel& K, State& s, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
                  Mailbox& mb) {
+  mb.by_j = &s.scratch_by_j;
   build_mailbox(K, plan, nc, by_j0, s.contacts.by_j_contact.size(), mb);
   Contacts& c = s.contacts;
   if (c.force.size() < nc + mb.slots) {
@@ -229,7 +233,7 @@ void use_mailbox(Kernel& K, State& s, const std::vector<Range>& plan, std::size_
     K.f_out = c.force.data();
     K.tj_out = c.torque_j.data();
   }
-  K.by_j = mb.by_j.data();
+  K.by_j = mb.by_j->data();
 }
 
 // Thread w's copies into the mailbox, after its phase A. On x86-64 with non-temporal stores:

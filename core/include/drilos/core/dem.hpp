@@ -246,6 +246,8 @@ struct State {
   std::vector<std::int32_t> scratch_int;
   std::vector<double> scratch_pack;    // particles packed for the contact kernel, 32-byte
                                        // records: (x, y, z, R), then (v, 0), then (ω, 0) blocks
+  std::vector<std::int32_t> scratch_by_j;  // contacts.by_j_contact with the pairs that cross
+                                           // between threads sent to their mailbox slots
   Contacts contacts_back;              // the previous list during a rebuild
   CellGrid grid;
   std::vector<double> thread_speed;    // measured speed of each DEM thread (work per second,
