@@ -8,6 +8,7 @@
 #include <bit>
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 #if defined(__x86_64__) || defined(__i386__)
@@ -187,53 +188,49 @@ std::vector<Range> plan_ranges(const Kernel& K, const PlanInputs& in, int nt, co
 // them; w copies the pair's results there after its A, and r's particle pass reads the slot
 // through a remapped copy of by_j. The values are copies: the sums, and so the results, are
 // those of one thread bit for bit.
-struct Mailbox {
-  std::vector<std::int32_t>* by_j = nullptr;  // by_j with each crossing entry replaced by its
-                                              // slot (State::scratch_by_j)
-  // per writer thread: (contact, slot) to copy after its phase A
-  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> copy;
-  std::size_t slots = 0;
-};
+// Per writer thread: the (contact, slot) pairs it copies after its phase A.
+using Mailbox = std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>>;
 
-// The mailbox of `plan` for a list of nc contacts (by_j0: the list's own by_j).
-void build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
-                   std::size_t n_by_j, Mailbox& mb) {
-  mb.by_j->assign(by_j0, by_j0 + n_by_j);
-  mb.copy.resize(plan.size());
-  for (auto& list : mb.copy) list.clear();  // (their buffers kept)
+// The mailbox of `plan` for a list of nc contacts: `by_j` becomes the list's own by_j0 with
+// each crossing entry replaced by its slot; returns the number of slots.
+std::size_t build_mailbox(const Kernel& K, const std::vector<Range>& plan, std::size_t nc,
+                          std::span<const std::int32_t> by_j0, std::vector<std::int32_t>& by_j, Mailbox& mb) {
+  by_j.assign(by_j0.begin(), by_j0.end());
+  mb.resize(plan.size());
+  for (auto& list : mb) list.clear();  // (their buffers kept)
   std::size_t m = 0;
   for (std::size_t r = 1; r < plan.size(); ++r) {
     // (only the blocks that earlier threads' pairs reach have crossing entries)
     const std::size_t p0 = plan[r].s * kBlock, p1 = std::min(K.n, std::min(plan[r].e, plan[r].reached) * kBlock);
     for (std::size_t p = p0; p < p1; ++p)
       for (std::int32_t q = K.by_j_offset[p]; q < K.by_j_offset[p + 1]; ++q) {
-        const std::int32_t k = by_j0[q];
+        const std::int32_t k = by_j0[static_cast<std::size_t>(q)];
         const auto i = static_cast<std::size_t>(K.ci[k]);
         if (i >= p0) continue;  // a pair of r's own
         std::size_t w = r - 1;  // the thread that owns i
         while (i < plan[w].s * kBlock) --w;
         const auto slot = static_cast<std::int32_t>(nc + m++);
-        mb.copy[w].emplace_back(k, slot);
-        (*mb.by_j)[static_cast<std::size_t>(q)] = slot;
+        mb[w].emplace_back(k, slot);
+        by_j[static_cast<std::size_t>(q)] = slot;
       }
   }
-  mb.slots = m;
+  return m;
 }
 
-// Points the kernel at the mailbox of `plan`, the contact force and torque arrays grown to
-// hold its slots (a growth that moves them moves the kernel's pointers too).
+// Points the kernel at the mailbox of `plan` (its by_j in State::scratch_by_j), the contact
+// force and torque arrays grown to hold its slots (a growth that moves them moves the
+// kernel's pointers too).
 void use_mailbox(Kernel& K, State& s, const std::vector<Range>& plan, std::size_t nc, const std::int32_t* by_j0,
                  Mailbox& mb) {
-  mb.by_j = &s.scratch_by_j;
-  build_mailbox(K, plan, nc, by_j0, s.contacts.by_j_contact.size(), mb);
   Contacts& c = s.contacts;
-  if (c.force.size() < nc + mb.slots) {
-    c.force.resize(nc + mb.slots);
-    c.torque_j.resize(nc + mb.slots);
+  const std::size_t slots = build_mailbox(K, plan, nc, {by_j0, c.by_j_contact.size()}, s.scratch_by_j, mb);
+  if (c.force.size() < nc + slots) {
+    c.force.resize(nc + slots);
+    c.torque_j.resize(nc + slots);
     K.f_out = c.force.data();
     K.tj_out = c.torque_j.data();
   }
-  K.by_j = mb.by_j->data();
+  K.by_j = s.scratch_by_j.data();
 }
 
 // Thread w's copies into the mailbox, after its phase A. On x86-64 with non-temporal stores:
@@ -242,7 +239,7 @@ void use_mailbox(Kernel& K, State& s, const std::vector<Range>& plan, std::size_
 // orders them before the signal that releases the reader.
 void post(const Kernel& K, const Mailbox& mb, std::size_t w) {
 #if defined(__x86_64__)
-  for (const auto& [k, slot] : mb.copy[w]) {
+  for (const auto& [k, slot] : mb[w]) {
     auto* f_slot = reinterpret_cast<long long*>(K.f_out[slot].data());
     auto* t_slot = reinterpret_cast<long long*>(K.tj_out[slot].data());
     for (int a = 0; a < 3; ++a) {
@@ -252,7 +249,7 @@ void post(const Kernel& K, const Mailbox& mb, std::size_t w) {
   }
   _mm_sfence();
 #else
-  for (const auto& [k, slot] : mb.copy[w]) {
+  for (const auto& [k, slot] : mb[w]) {
     K.f_out[slot] = K.f_out[k];
     K.tj_out[slot] = K.tj_out[k];
   }
