@@ -119,6 +119,7 @@ TEST(StepLoop, UnequalThreadSpeedsMoveTheCutsNotTheResult) {
 TEST(StepLoop, TwoThreadStepsLeaveTheContactArraysTheSizeOfTheList) {
   // The crossing pairs' mailbox lives past the end of the contact force and torque arrays
   // during the steps; afterwards every contact array has the list's size again.
+  ASSERT_EQ(ranges_of(2, false).size(), 2u) << "the steps run on two block ranges";
   const Crush c = crush_scene(2, false);
   State s = crush_start(c);
   steps(c.model, s, 60);
