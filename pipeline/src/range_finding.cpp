@@ -92,7 +92,9 @@ void write_result(const std::filesystem::path& path, const RangeFindingResult& r
       << "\nbond_strength = " << num(p.params[1]) << "\nstatus = \"" << to_string(p.status) << "\"\n";
     if (!p.reason.empty()) o << "reason = " << text::quote(p.reason) << "\n";
     o << "a = " << num(p.a) << "\nb = " << num(p.b) << "\nc = " << num(p.c) << "\nx_star = " << num(p.x_star)
-      << "\nn_unconverged = " << p.n_unconverged << "\n\n";
+      << "\nn_unconverged = " << p.n_unconverged << "\n";
+    if (p.dt_halvings > 0) o << "dt_halvings = " << p.dt_halvings << "\n";
+    o << "\n";
   }
   write_text_atomic(path, o.str());
 }
@@ -190,6 +192,7 @@ RangeFindingResult find_ranges(const core::Packing& packing, const core::Simulat
                   ? "a " + text::sig4(rec.a) + ", b " + text::sig4(rec.b) + ", c " + text::sig4(rec.c)
                   : std::string(to_string(rec.status)) + " (" + rec.reason + ")")
           << (same_as[k] >= 0 ? " (the simulation of probe " + std::to_string(same_as[k]) + ")" : std::string())
+          << dt_halving_note(rec.dt_halvings)
           << "\n" << std::flush;
       out.probes.push_back(rec);
       out.probe_round.push_back(round);

@@ -158,12 +158,14 @@ std::array<bool, 3> response(std::ostream& md, const std::vector<SimulationRecor
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
   std::int64_t n_ok = 0, capped_draws = 0, capped_steps = 0, steps = 0, n_negative_b = 0;
+  std::vector<std::int64_t> halved;  // draws begun again with a smaller time step
   const auto t = mean_of(emp), se = se_of(emp);
   std::array<const SimulationRecord*, 3> nearest{};  // per macro parameter, the usable draw nearest its target
   for (const auto& r : records) {
     steps += static_cast<std::int64_t>(r.pc.size());
     capped_steps += r.n_unconverged;
     capped_draws += r.n_unconverged > 0 ? 1 : 0;
+    if (r.dt_halvings > 0) halved.push_back(r.index);
     if (r.status != RunStatus::ok) continue;
     ++n_ok;
     n_negative_b += r.b < 0.0 ? 1 : 0;
@@ -208,6 +210,13 @@ std::array<bool, 3> response(std::ostream& md, const std::vector<SimulationRecor
   }
   md << "\nEquilibrium: " << capped_steps << " of " << steps << " pressure steps hit the DEM step cap (in "
      << capped_draws << " of " << records.size() << " draws); the others reached the equilibrium criteria.\n";
+  if (!halved.empty()) {
+    md << "\n" << halved.size() << " of " << records.size()
+       << " draws stopped on an exploding motion and were begun again with half the DEM time step's safety factor "
+          "(once or twice; `draws/dt_halvings` in the sweep file): draw";
+    for (std::size_t q = 0; q < halved.size(); ++q) md << (q ? ", " : " ") << halved[q];
+    md << ".\n";
+  }
   return inside;
 }
 

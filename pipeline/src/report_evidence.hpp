@@ -35,8 +35,9 @@ void range_finding(std::ostream& md, const std::filesystem::path& ranges_toml);
 // the pressure steps that hit the DEM step cap (draws affected, steps in all). For each
 // target outside the span, a line that says on which side, by how many se, which draw came
 // nearest (its micro parameters, named by `input_names`) and, for b, how many draws swell
-// back after air entry (b < 0) against a measured b > 0. Returns, per macro parameter,
-// whether its target ± se lies inside the span.
+// back after air entry (b < 0) against a measured b > 0; then the capped steps and the draws
+// begun again with a smaller time step. Returns, per macro parameter, whether its target ±
+// se lies inside the span.
 std::array<bool, 3> response(std::ostream& md, const std::vector<SimulationRecord>& records,
                              const calib::MacroParameters& emp, const std::vector<std::string>& input_names = {});
 

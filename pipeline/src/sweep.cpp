@@ -27,6 +27,7 @@
 #include "drilos/base/random.hpp"
 #include "drilos/base/toml_config.hpp"
 #include "drilos/calib/two_segment.hpp"
+#include "drilos/core/dem.hpp"
 #include "drilos/ml/dataset.hpp"
 #include "drilos/pipeline/identity.hpp"
 #include "drilos/pipeline/sweep_mpi.hpp"
@@ -89,6 +90,7 @@ void write_run_file(const std::filesystem::path& path, const SimulationRecord& r
     f.set_attr("cracks", "columns", "tensile_matrix,tensile_coating,shear_matrix,shear_coating");
     f.set_attr("/", "crack_area_m2", r.crack_area);
     f.set_attr("/", "n_unconverged", r.n_unconverged);
+    f.set_attr("/", "dt_halvings", r.dt_halvings);
     f.close();
   }
   out.commit();
@@ -130,6 +132,7 @@ SimulationRecord read_run_file(const std::filesystem::path& path, const std::str
   for (std::size_t k = 0; k < 4 && k < c.size(); ++k) r.cracks[k] = c[k];
   r.crack_area = f.attr_double("/", "crack_area_m2");
   r.n_unconverged = f.attr_int("/", "n_unconverged");
+  r.dt_halvings = f.has_attr("/", "dt_halvings") ? f.attr_int("/", "dt_halvings") : 0;  // (older files: none)
   return r;
 }
 
@@ -320,6 +323,26 @@ core::SimulationSettings settings_for_draw(const core::SimulationSettings& base,
   return s;
 }
 
+core::RunResult run_with_smaller_steps(core::SimulationSettings settings,
+                                       const std::function<core::RunResult(const core::SimulationSettings&)>& run,
+                                       std::int64_t& halvings) {
+  halvings = 0;
+  for (;;) {
+    try {
+      return run(settings);
+    } catch (const core::DemHealthError&) {
+      if (halvings >= kMaxDtHalvings || settings.dem.fixed_dt_s > 0.0) throw;
+      settings.dem.dt_safety *= 0.5;
+      ++halvings;
+    }
+  }
+}
+
+std::string dt_halving_note(std::int64_t halvings) {
+  if (halvings <= 0) return "";
+  return std::string(" (begun again with a halved time step") + (halvings > 1 ? ", twice)" : ")");
+}
+
 SimulationRecord run_one(const core::Packing& packing, const core::SimulationSettings& base,
                          const SweepSettings& s, std::int64_t index, const std::vector<double>& params) {
   SimulationRecord r;
@@ -327,10 +350,14 @@ SimulationRecord run_one(const core::Packing& packing, const core::SimulationSet
   r.params = params;
   r.a = r.b = r.c = r.x_star = r.se_a = r.se_b = r.se_c = r.r2 = kNaN;
   const auto t0 = std::chrono::steady_clock::now();
-  // The drainage run (core); a throw is a failed run, recorded with its message
+  // The drainage run (core), begun again with a smaller time step on an exploding motion; a
+  // throw is a failed run, recorded with its message
   core::RunResult run;
   try {
-    run = core::run_drainage(packing, settings_for_draw(base, s.material, params), core::RunOptions{});
+    run = run_with_smaller_steps(
+        settings_for_draw(base, s.material, params),
+        [&](const core::SimulationSettings& set) { return core::run_drainage(packing, set, core::RunOptions{}); },
+        r.dt_halvings);
   } catch (const std::exception& e) {
     r.status = RunStatus::run_failed;
     r.reason = e.what();
@@ -490,9 +517,10 @@ SweepResult run_sweep(const core::Packing& packing, const core::SimulationSettin
     const std::int64_t f = ++finished;
     if (!options.quiet) {
       std::lock_guard<std::mutex> lock(io_mutex);
-      std::fprintf(stderr, "sweep %s: %lld/%zu  #%zu E=%.4g Pa σt=%.4g Pa  %s  a=%.3g b=%.3g c=%.3g  %.1f s%s%s\n",
+      const std::string halved = dt_halving_note(r.dt_halvings);
+      std::fprintf(stderr, "sweep %s: %lld/%zu  #%zu E=%.4g Pa σt=%.4g Pa  %s  a=%.3g b=%.3g c=%.3g  %.1f s%s%s%s\n",
                    material_name(s.material), static_cast<long long>(f), todo.size(), i, r.params[0],
-                   r.params[1], to_string(r.status), r.a, r.b, r.c, r.seconds,
+                   r.params[1], to_string(r.status), r.a, r.b, r.c, r.seconds, halved.c_str(),
                    r.reason.empty() ? "" : "  ", r.reason.substr(0, 160).c_str());
     }
     records[i] = std::move(r);
@@ -582,7 +610,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     if (r.pc.size() > n_steps) n_steps = r.pc.size(), longest = &r;
   std::vector<double> params, macro, strain(n * n_steps, kNaN), sat(n * n_steps, kNaN), area;
   std::vector<std::int32_t> status;
-  std::vector<std::int64_t> index, cracks, unconverged, steps, probe;
+  std::vector<std::int64_t> index, cracks, unconverged, halvings, steps, probe;
   std::vector<std::string> reason;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& r = records[i];
@@ -595,6 +623,7 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     cracks.insert(cracks.end(), r.cracks.begin(), r.cracks.end());
     area.push_back(r.crack_area);
     unconverged.push_back(r.n_unconverged);
+    halvings.push_back(r.dt_halvings);
     steps.push_back(static_cast<std::int64_t>(r.pc.size()));
     for (std::size_t k = 0; k < r.strain.size(); ++k) strain[i * n_steps + k] = r.strain[k], sat[i * n_steps + k] = r.saturation[k];
   }
@@ -626,6 +655,8 @@ void write_sweep_file(const std::filesystem::path& path, const std::vector<Simul
     f.set_attr("draws/cracks", "columns", "tensile_matrix,tensile_coating,shear_matrix,shear_coating");
     f.write("draws/crack_area", area, "m2");
     f.write("draws/n_unconverged", unconverged);
+    f.write("draws/dt_halvings", halvings);
+    f.set_attr("draws/dt_halvings", "meaning", "times the run was begun again with half the DEM time step's safety factor");
     f.write("draws/n_steps", steps);
     f.write("draws/probe", probe);
     f.set_attr("draws/probe", "meaning", "range-finding probe this draw reuses (ranges/probes/probe_NNNNN.h5), -1: sampled");
@@ -661,6 +692,8 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
   std::vector<double> pc, strain, sat;
   const auto steps = f.read<std::int64_t>("draws/n_steps");
   const auto probe = f.exists("draws/probe") ? f.read<std::int64_t>("draws/probe") : std::vector<std::int64_t>(n, -1);
+  const auto halvings =
+      f.exists("draws/dt_halvings") ? f.read<std::int64_t>("draws/dt_halvings") : std::vector<std::int64_t>(n, 0);
   if (f.exists("curves/pc")) {
     pc = f.read<double>("curves/pc");
     strain = f.read<double>("curves/strain");
@@ -679,6 +712,7 @@ std::vector<SimulationRecord> read_sweep_records(const std::filesystem::path& pa
     r.crack_area = area[i];
     r.n_unconverged = unconverged[i];
     r.probe = i < probe.size() ? probe[i] : -1;
+    r.dt_halvings = i < halvings.size() ? halvings[i] : 0;
     for (std::size_t k = 0; k < pc.size() && static_cast<std::int64_t>(k) < steps[i]; ++k) {
       r.pc.push_back(pc[k]);
       r.strain.push_back(strain[i * pc.size() + k]);

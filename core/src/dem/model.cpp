@@ -247,7 +247,7 @@ void size_buffers(const Model& model, State& s) {
 }
 
 [[noreturn]] void health_fail(const State& state, const char* stage, std::int64_t particle, const std::string& what) {
-  throw Error("dem: step " + std::to_string(state.step) + " (t = " + num(state.time_s) + " s), stage " + stage +
+  throw DemHealthError("dem: step " + std::to_string(state.step) + " (t = " + num(state.time_s) + " s), stage " + stage +
               ": particle " + std::to_string(particle) + ": " + what);
 }
 

@@ -185,3 +185,25 @@ TEST(DensityScaling, AStiffCoatingTakesTheMatrixTimeStepAndTheFloorCarriesTheSam
   EXPECT_NEAR(b.walls[4].force_N / weight, 1.0, 0.02);
   EXPECT_LT(rb.steps * 2, ra.steps) << "matched " << rb.steps << " steps, plain " << ra.steps;
 }
+
+// A grain whose speed carries it more than max_step_displacement_ratio × R in one step stops
+// the steps with the DEM's health error (the type the sweep answers with a smaller step),
+// naming the particle; one at a tenth of that speed steps on.
+TEST(StepHealth, ARunawayGrainStopsTheStepsWithTheHealthErrorNamingIt) {
+  for (const double fraction : {2.0, 0.1}) {
+    Scene sc = loaded_packing(0.0);
+    const std::size_t p = 17;
+    const double bound = sc.model.settings.max_step_displacement_ratio * sc.model.radius[p];
+    sc.state.velocity[p] = Vec3(0, 0, fraction * bound / sc.state.dt_s);
+    if (fraction > 1.0) {
+      try {
+        steps(sc.model, sc.state, 1);
+        ADD_FAILURE() << "no error for a grain moving " << fraction << " × the bound in one step";
+      } catch (const DemHealthError& e) {
+        EXPECT_NE(std::string(e.what()).find("particle 17"), std::string::npos) << e.what();
+      }
+    } else {
+      EXPECT_NO_THROW(steps(sc.model, sc.state, 1));
+    }
+  }
+}

@@ -179,3 +179,23 @@ TEST(ReportEvidence, TheModelLineSaysWhichDrainageModelTheSimulationsRan) {
   pl::evidence::model(none, dir / "absent.h5");
   EXPECT_TRUE(none.str().empty());
 }
+
+TEST(ReportEvidence, TheSweepResponseNamesTheDrawsBegunAgainWithASmallerTimeStep) {
+  std::vector<pl::SimulationRecord> recs(3);
+  for (std::size_t k = 0; k < recs.size(); ++k) {
+    recs[k].index = static_cast<std::int64_t>(k);
+    recs[k].a = 1e-5 * (1.0 + 0.1 * static_cast<double>(k)), recs[k].b = 1e-6, recs[k].c = 0.01;
+    recs[k].pc = {100.0, 200.0};
+  }
+  std::ostringstream none;
+  pl::evidence::response(none, recs, target());
+  EXPECT_EQ(none.str().find("begun again"), std::string::npos) << none.str();
+  recs[2].dt_halvings = 1;
+  std::ostringstream one;
+  pl::evidence::response(one, recs, target());
+  EXPECT_NE(one.str().find("1 of 3 draws stopped on an exploding motion and were begun again with half the DEM time "
+                           "step's safety factor"),
+            std::string::npos)
+      << one.str();
+  EXPECT_NE(one.str().find("draw 2."), std::string::npos) << one.str();
+}

@@ -11,6 +11,7 @@
 #include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/base/toml_config.hpp"
+#include "drilos/core/dem.hpp"
 #include "drilos/core/packing_input.hpp"
 #include "drilos/pipeline/stages.hpp"
 #include "drilos/pipeline/sweep.hpp"
@@ -330,4 +331,60 @@ TEST(Sweep, RefusedResumeNamesTheChangedKey) {
   EXPECT_NE(m.find("changed: sweep.seed: 11 → 99"), std::string::npos) << m;
   m = message(s, "q");
   EXPECT_NE(m.find("input.packing: p → q"), std::string::npos) << m;
+}
+
+// A run the DEM stops on an exploding motion is begun again with half the time step's safety
+// factor, at most kMaxDtHalvings times; other errors, and runs on a fixed time step, are not.
+TEST(Sweep, AnExplodingRunIsBegunAgainWithHalfTheTimeStepSafetyFactor) {
+  using drilos::core::DemHealthError;
+  using drilos::core::RunResult;
+  using drilos::core::SimulationSettings;
+  SimulationSettings s;
+  s.dem.dt_safety = 0.8;
+  std::vector<double> seen;
+  std::int64_t halvings = -1;
+  // explodes above a factor of 0.3: runs at 0.8, 0.4, then 0.2
+  const RunResult r = drilos::pipeline::run_with_smaller_steps(
+      s,
+      [&](const SimulationSettings& set) {
+        seen.push_back(set.dem.dt_safety);
+        if (set.dem.dt_safety > 0.3) throw DemHealthError("dem: step 9: particle 3: exploding motion");
+        RunResult ok;
+        ok.completed = true;
+        return ok;
+      },
+      halvings);
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(halvings, 2);
+  EXPECT_EQ(seen, (std::vector<double>{0.8, 0.4, 0.2}));
+
+  // always exploding: kMaxDtHalvings + 1 runs, then the error
+  seen.clear();
+  const auto always = [&](const SimulationSettings& set) -> RunResult {
+    seen.push_back(set.dem.dt_safety);
+    throw DemHealthError("dem: exploding motion");
+  };
+  EXPECT_THROW(drilos::pipeline::run_with_smaller_steps(s, always, halvings), DemHealthError);
+  EXPECT_EQ(seen.size(), static_cast<std::size_t>(drilos::pipeline::kMaxDtHalvings + 1));
+  EXPECT_EQ(halvings, drilos::pipeline::kMaxDtHalvings);
+
+  // a fixed time step: a smaller safety factor would change nothing, so no second run
+  seen.clear();
+  SimulationSettings fixed = s;
+  fixed.dem.fixed_dt_s = 1e-6;
+  EXPECT_THROW(drilos::pipeline::run_with_smaller_steps(fixed, always, halvings), DemHealthError);
+  EXPECT_EQ(seen.size(), 1u);
+  EXPECT_EQ(halvings, 0);
+
+  // any other error: no second run
+  int calls = 0;
+  EXPECT_THROW(drilos::pipeline::run_with_smaller_steps(
+                   s,
+                   [&](const SimulationSettings&) -> RunResult {
+                     ++calls;
+                     throw drilos::Error("packing.h5: bad radius");
+                   },
+                   halvings),
+               drilos::Error);
+  EXPECT_EQ(calls, 1);
 }

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products on Vec3
 
+#include "drilos/base/error.hpp"
 #include "drilos/base/h5.hpp"
 #include "drilos/core/packing_data.hpp"
 
@@ -263,8 +264,15 @@ State make_state(const Model& model, const Packing& packing);
 // Stepping (one file per stage in core/src/dem/)
 // ---------------------------------------------------------------------------------------
 
+// The error of a step that failed its numerical health check (a non-finite force or a
+// runaway motion): a drilos::Error a caller may answer with a smaller time step.
+class DemHealthError : public Error {
+ public:
+  using Error::Error;
+};
+
 // One time step: update_neighbours → contact_forces → integrate → apply_walls.
-// Throws drilos::Error (naming the step, stage and particle) on NaN or runaway motion.
+// Throws DemHealthError (naming the step, stage and particle) on NaN or runaway motion.
 void step(const Model& model, State& state);
 void steps(const Model& model, State& state, std::int64_t n);
 

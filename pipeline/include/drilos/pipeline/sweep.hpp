@@ -125,6 +125,8 @@ struct SimulationRecord {
   std::array<std::int64_t, 4> cracks{};     // cumulative cracks at the end (tensile m/c, shear m/c)
   double crack_area = 0;                    // [m²] cumulative
   std::int64_t n_unconverged = 0;           // pressure steps that hit the DEM step cap
+  std::int64_t dt_halvings = 0;             // times the run was begun again with half the DEM
+                                            // time step's safety factor (run_with_smaller_steps)
   double seconds = 0;                       // wall time (not stored in sweep.h5: files depend on seed only)
   std::int64_t probe = -1;                  // range-finding probe this draw is (−1: a sampled draw)
 };
@@ -132,8 +134,19 @@ struct SimulationRecord {
 // The sim settings for draw `params` of material `material` (others unchanged).
 core::SimulationSettings settings_for_draw(const core::SimulationSettings& base, std::int32_t material,
                                            const std::vector<double>& params);
-// One simulation: run_drainage + two-segment fit. Never throws for a failed run or fit:
-// the failure is recorded in status and reason.
+// Runs `run` on `settings`; when it throws core::DemHealthError (a non-finite or exploding
+// motion) and the time step is not fixed, begins it again with half the DEM time step's
+// safety factor, at most kMaxDtHalvings times (docs/boundary-study.md § 9: at the soft end
+// which runs stop moves with the trajectory, and half the factor ran every case tried).
+// `halvings` counts the times; the last error is rethrown.
+inline constexpr int kMaxDtHalvings = 2;
+// " (begun again with a halved time step[, twice])" for a progress line; "" for none.
+std::string dt_halving_note(std::int64_t halvings);
+core::RunResult run_with_smaller_steps(core::SimulationSettings settings,
+                                       const std::function<core::RunResult(const core::SimulationSettings&)>& run,
+                                       std::int64_t& halvings);
+// One simulation: run_drainage (through run_with_smaller_steps) + two-segment fit. Never
+// throws for a failed run or fit: the failure is recorded in status and reason.
 SimulationRecord run_one(const core::Packing& packing, const core::SimulationSettings& base,
                          const SweepSettings& s, std::int64_t index, const std::vector<double>& params);
 
